@@ -1,0 +1,705 @@
+//! The hybrid actuator: continuous physics ([`super::physics`]) plus the stick-slip automaton of
+//! MODEL.md section 2, integrated between communication points with located state events.
+//!
+//! Conventions:
+//! * Inputs are affine in time over a call (`InputTrack`): held constant unless slopes are given.
+//! * A change of inputs (or parameters) re-decides the mode at once, at the current time, before
+//!   anything is integrated: a stuck piston whose |F_net| now exceeds the static limit breaks away
+//!   here; a sliding piston keeps its mode.
+//! * Every [`Actuator::advance`] call restarts the integrator at its start time with the step size
+//!   it proposed last. The whole simulation state is therefore [`Snapshot`]: restoring one and
+//!   advancing reproduces the original run bit for bit.
+//! * Nothing here allocates after construction.
+
+use nalgebra::{SMatrix, SVector};
+
+use super::analysis::{linear, Linear};
+use super::params::{ParamError, Params, Resolved, PRESSURE_ATOL_SCALE};
+use super::physics::{
+    decide_from_rest, dp_of, evaluate, f_net, indicators, jacobian, Discrete, EventKind, InputTrack, Inputs,
+    Outputs, State, N_INDICATORS,
+};
+use crate::solver::{Dopri5, Integrator, OdeSystem, Rodas4, StepError, Tolerances};
+
+/// Events closer together than this [s] count as one burst for the Zeno guard.
+pub const ZENO_DT: f64 = 1e-9;
+/// A burst of this many events switches the Zeno guard on: the piston is held stuck until the
+/// next call (or input change) re-decides the mode.
+pub const ZENO_LIMIT: u32 = 10;
+/// Default bound on integrator steps per [`Actuator::advance`] call.
+pub const DEFAULT_MAX_STEPS: u64 = 1_000_000;
+/// Capacity of the event log kept between two [`Actuator::clear_events`] calls.
+pub const EVENT_LOG_LEN: usize = 32;
+
+/// What changed the discrete state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EventCause {
+    /// The sliding velocity reached zero (the piston then sticks or reverses).
+    #[default]
+    VelocityZero,
+    /// The stuck piston broke away forward (+x).
+    BreakawayForward,
+    /// The stuck piston broke away backward (-x).
+    BreakawayBackward,
+    /// The piston hit an end stop (inelastic: v := 0).
+    EndStop,
+    /// The mode was re-decided at a communication point because an input or parameter changed.
+    InputChange,
+    /// Too many events in a vanishing interval: the piston is held stuck (Zeno guard).
+    Zeno,
+}
+
+impl EventCause {
+    pub fn describe(self) -> &'static str {
+        match self {
+            EventCause::VelocityZero => "velocity zero crossing",
+            EventCause::BreakawayForward => "breakaway forward",
+            EventCause::BreakawayBackward => "breakaway backward",
+            EventCause::EndStop => "end stop reached",
+            EventCause::InputChange => "mode re-decided after an input or parameter change",
+            EventCause::Zeno => "Zeno guard: event burst, piston held stuck",
+        }
+    }
+}
+
+impl From<EventKind> for EventCause {
+    fn from(k: EventKind) -> Self {
+        match k {
+            EventKind::VelocityZero => EventCause::VelocityZero,
+            EventKind::BreakawayForward => EventCause::BreakawayForward,
+            EventKind::BreakawayBackward => EventCause::BreakawayBackward,
+            EventKind::EndStop => EventCause::EndStop,
+        }
+    }
+}
+
+/// One discrete transition.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Event {
+    pub t: f64,
+    pub cause: EventCause,
+    pub mode_before: i8,
+    pub mode_after: i8,
+    /// End stop held after the event (+1 upper, -1 lower, 0 none).
+    pub stop: i8,
+    pub x: f64,
+}
+
+/// Fixed-capacity log of the events since the last [`Actuator::clear_events`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventLog {
+    buf: [Event; EVENT_LOG_LEN],
+    len: usize,
+    /// Events that did not fit in the buffer.
+    pub dropped: u64,
+}
+
+impl Default for EventLog {
+    fn default() -> Self {
+        EventLog { buf: [Event::default(); EVENT_LOG_LEN], len: 0, dropped: 0 }
+    }
+}
+
+impl EventLog {
+    fn push(&mut self, e: Event) {
+        if self.len < EVENT_LOG_LEN {
+            self.buf[self.len] = e;
+            self.len += 1;
+        } else {
+            self.dropped += 1;
+        }
+    }
+    pub fn events(&self) -> &[Event] {
+        &self.buf[..self.len]
+    }
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// Cumulative work counters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Accepted integrator steps (both integrators).
+    pub steps: u64,
+    /// Rejected trial steps.
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Discrete transitions (all causes).
+    pub events: u64,
+}
+
+/// Why a call failed. After a failed `advance` the actuator is consistent at [`Actuator::time`]
+/// (the last time it reached), from where the caller may retry or stop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ModelError {
+    Param(ParamError),
+    /// An input (or input derivative) was NaN or infinite.
+    NonFiniteInput { name: &'static str, value: f64 },
+    /// The target time is NaN, infinite, or before the current time.
+    BadTime { now: f64, target: f64 },
+    /// The step cap of one call was reached.
+    StepLimit { t: f64, steps: u64 },
+    /// The integrator failed.
+    Solver { t: f64, error: StepError },
+}
+
+impl core::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ModelError::Param(e) => e.fmt(f),
+            ModelError::NonFiniteInput { name, value } => write!(f, "input {name} = {value} is not finite"),
+            ModelError::BadTime { now, target } => {
+                write!(f, "cannot advance from t = {now} s to t = {target} s (target must be finite and >= now)")
+            }
+            ModelError::StepLimit { t, steps } => {
+                write!(f, "step limit of {steps} integrator steps per call reached at t = {t} s")
+            }
+            ModelError::Solver { t, error } => write!(f, "integrator failed at t = {t} s: {error}"),
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl From<ParamError> for ModelError {
+    fn from(e: ParamError) -> Self {
+        ModelError::Param(e)
+    }
+}
+
+/// What one `advance` call did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Report {
+    pub steps: u64,
+    pub events: u64,
+}
+
+/// Everything that determines the future of a simulation: restore it into any actuator to continue
+/// bit for bit. Pointer-free and `Copy`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Snapshot {
+    pub params: Params,
+    pub t: f64,
+    pub state: State,
+    pub discrete: Discrete,
+    pub inputs: InputTrack,
+    pub hint_explicit: f64,
+    pub hint_implicit: f64,
+    pub zeno_streak: u32,
+    pub zeno_hold: bool,
+    pub last_event_t: f64,
+    pub counters: Counters,
+}
+
+/// The actuator model with its own integrators.
+#[derive(Clone, Debug)]
+pub struct Actuator {
+    params: Params,
+    p: Resolved,
+    t: f64,
+    st: State,
+    disc: Discrete,
+    inputs: InputTrack,
+    dopri: Dopri5<2>,
+    rodas: Rodas4<4>,
+    zeno_streak: u32,
+    zeno_hold: bool,
+    last_event_t: f64,
+    counters: Counters,
+    log: EventLog,
+    /// Bound on integrator steps per `advance` call.
+    pub max_steps: u64,
+}
+
+#[inline]
+fn pack<const N: usize>(s: &State) -> SVector<f64, N> {
+    let a = [s.x, s.v, s.p1, s.p2];
+    SVector::<f64, N>::from_fn(|i, _| a[i])
+}
+
+#[inline]
+fn unpack<const N: usize>(y: &SVector<f64, N>, base: &State) -> State {
+    let mut a = [base.x, base.v, base.p1, base.p2];
+    a[..N].copy_from_slice(y.as_slice());
+    State { x: a[0], v: a[1], p1: a[2], p2: a[3] }
+}
+
+/// The ODE of one fixed mode, as seen by an integrator of dimension N (2: x, v; 4: x, v, p1, p2).
+struct ModeSystem<'a> {
+    p: &'a Resolved,
+    d: Discrete,
+    u: &'a InputTrack,
+    base: State,
+}
+
+impl<const N: usize> OdeSystem<N> for ModeSystem<'_> {
+    #[inline]
+    fn rhs(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let st = unpack(y, &self.base);
+        pack(&evaluate(self.p, &self.d, &st, &self.u.at(t)).1)
+    }
+    #[inline]
+    fn jacobian(&self, t: f64, y: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        let st = unpack(y, &self.base);
+        let (j, ft) = jacobian(self.p, &self.d, &st, &self.u.at(t), &self.u.du);
+        (SMatrix::<f64, N, N>::from_fn(|i, k| j[i][k]), SVector::<f64, N>::from_fn(|i, _| ft[i]))
+    }
+}
+
+enum Outcome {
+    Reached(f64, State),
+    Event(f64, State, EventKind),
+}
+
+/// Find the time in (a, b] where g changes sign from positive (at a) to <= 0 (at b): Illinois
+/// variant of regula falsi, to ~1e-14 relative in time.
+fn locate(g: impl Fn(f64) -> f64, mut a: f64, mut ga: f64, mut b: f64, mut gb: f64) -> f64 {
+    let mut side = 0i8;
+    for _ in 0..200 {
+        if b - a <= 1e-14 * b.abs().max(1.0) {
+            break;
+        }
+        let mut c = (a * gb - b * ga) / (gb - ga);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let gc = g(c);
+        if gc <= 0.0 {
+            b = c;
+            gb = gc;
+            if side == -1 {
+                ga *= 0.5;
+            }
+            side = -1;
+            if gc == 0.0 {
+                break;
+            }
+        } else {
+            a = c;
+            ga = gc;
+            if side == 1 {
+                gb *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    b
+}
+
+/// One accepted integrator step of the current mode, cut at the earliest event inside it.
+#[allow(clippy::too_many_arguments)]
+fn step_mode<I: Integrator<N>, const N: usize>(
+    integ: &mut I,
+    p: &Resolved,
+    d: Discrete,
+    u: &InputTrack,
+    st: State,
+    t: f64,
+    t_end: f64,
+    restart: bool,
+    zeno_hold: bool,
+) -> Result<Outcome, StepError> {
+    let sys = ModeSystem { p, d, u, base: st };
+    if restart {
+        integ.reset(t, &pack::<N>(&st), true);
+    }
+    let stuck = d.mode == 0;
+    let fix = |mut s: State| {
+        if stuck {
+            s.x = st.x;
+            s.v = 0.0;
+        }
+        s
+    };
+    let g0 = indicators(p, &d, &st, &u.at(t));
+    integ.step(&sys, t_end)?;
+    let t1 = integ.t();
+    let st1 = fix(unpack(integ.y(), &st));
+    let g1 = indicators(p, &d, &st1, &u.at(t1));
+    let mut first: Option<(f64, usize)> = None;
+    for i in 0..N_INDICATORS {
+        if zeno_hold && (i == 1 || i == 2) {
+            continue;
+        }
+        if g1[i] < 0.0 {
+            let te = if g0[i] <= 0.0 {
+                t
+            } else {
+                let integ_ref = &*integ;
+                let g = |tc: f64| {
+                    let s = fix(unpack(&integ_ref.dense(tc), &st));
+                    indicators(p, &d, &s, &u.at(tc))[i]
+                };
+                locate(g, t, g0[i], t1, g1[i])
+            };
+            if first.is_none_or(|(tb, _)| te < tb) {
+                first = Some((te, i));
+            }
+        }
+    }
+    Ok(match first {
+        None => Outcome::Reached(t1, st1),
+        Some((te, i)) => {
+            let s = if te == t1 { st1 } else { fix(unpack(&integ.dense(te), &st)) };
+            Outcome::Event(te, s, EventKind::ALL[i])
+        }
+    })
+}
+
+impl Actuator {
+    /// Validate the parameters and set up the initial state at t = 0 with zero inputs.
+    pub fn new(params: Params) -> Result<Self, ParamError> {
+        let p = params.resolve()?;
+        let mut a = Actuator {
+            params,
+            p,
+            t: 0.0,
+            st: State::default(),
+            disc: Discrete::default(),
+            inputs: InputTrack::default(),
+            dopri: Dopri5::new(Self::tol2(&p)),
+            rodas: Rodas4::new(Self::tol4(&p)),
+            zeno_streak: 0,
+            zeno_hold: false,
+            last_event_t: f64::NEG_INFINITY,
+            counters: Counters::default(),
+            log: EventLog::default(),
+            max_steps: DEFAULT_MAX_STEPS,
+        };
+        a.init_state();
+        Ok(a)
+    }
+
+    fn tol2(p: &Resolved) -> Tolerances<2> {
+        Tolerances { rtol: p.rtol, atol: SVector::<f64, 2>::new(p.atol, p.atol) }
+    }
+
+    fn tol4(p: &Resolved) -> Tolerances<4> {
+        let pa = p.atol * PRESSURE_ATOL_SCALE;
+        Tolerances { rtol: p.rtol, atol: SVector::<f64, 4>::new(p.atol, p.atol, pa, pa) }
+    }
+
+    fn init_state(&mut self) {
+        let pr = &self.params;
+        self.st = State { x: pr.x0, v: pr.v0, p1: pr.p1_0, p2: pr.p2_0 };
+        let stop = if self.p.end_stops && pr.x0.abs() >= 0.5 * self.p.stroke {
+            if pr.x0 > 0.0 { 1 } else { -1 }
+        } else {
+            0
+        };
+        self.disc = if pr.v0 != 0.0 {
+            Discrete { mode: if pr.v0 > 0.0 { 1 } else { -1 }, stop: 0 }
+        } else {
+            Discrete { mode: 0, stop }
+        };
+        self.settle();
+    }
+
+    /// Back to the state `new` produced (time 0, initial state, zero inputs), keeping parameters.
+    pub fn reset(&mut self) {
+        *self = Actuator { max_steps: self.max_steps, ..Actuator::new(self.params).expect("parameters were validated") };
+    }
+
+    /// Replace the parameters (validated first; nothing changes on error). The mode is re-decided
+    /// at the current time. Structural switches (compressible, end stops) should only change
+    /// before a simulation starts: the state is kept as it is.
+    pub fn set_params(&mut self, params: Params) -> Result<(), ParamError> {
+        let p = params.resolve()?;
+        self.params = params;
+        self.p = p;
+        self.dopri.set_tolerances(Self::tol2(&p));
+        self.rodas.set_tolerances(Self::tol4(&p));
+        self.settle();
+        Ok(())
+    }
+
+    /// Re-initialise the state from the parameters' initial values at the current time.
+    pub fn reinit_state(&mut self) {
+        self.init_state();
+    }
+
+    /// Set the inputs at the current time, with optional slopes (per second) for interpolation.
+    /// Re-decides the mode at once if they changed.
+    pub fn set_inputs(&mut self, u: Inputs, du: Inputs) -> Result<(), ModelError> {
+        for (name, value) in [
+            ("p_s", u.p_s),
+            ("p_o", u.p_o),
+            ("F_ext", u.f_ext),
+            ("der(p_s)", du.p_s),
+            ("der(p_o)", du.p_o),
+            ("der(F_ext)", du.f_ext),
+        ] {
+            if !value.is_finite() {
+                return Err(ModelError::NonFiniteInput { name, value });
+            }
+        }
+        let track = InputTrack { t0: self.t, u, du };
+        if track.at(self.t) != self.inputs.at(self.t) || du != self.inputs.du {
+            self.inputs = track;
+            self.zeno_hold = false;
+            self.settle();
+        }
+        Ok(())
+    }
+
+    /// Discrete decision at the current time for a piston at rest.
+    fn settle(&mut self) {
+        if self.disc.mode != 0 || self.zeno_hold {
+            return;
+        }
+        let u = self.inputs.at(self.t);
+        let rest = State { v: 0.0, ..self.st };
+        let fnet = f_net(&self.p, rest.x, dp_of(&self.p, &rest, &u), &u);
+        let nd = decide_from_rest(&self.p, self.disc.stop, fnet);
+        if nd != self.disc {
+            self.record(EventCause::InputChange, nd);
+        }
+    }
+
+    fn record(&mut self, cause: EventCause, nd: Discrete) {
+        self.log.push(Event {
+            t: self.t,
+            cause,
+            mode_before: self.disc.mode,
+            mode_after: nd.mode,
+            stop: nd.stop,
+            x: self.st.x,
+        });
+        self.counters.events += 1;
+        self.disc = nd;
+    }
+
+    /// Integrate from the current time to `t_end` with the inputs held as set (affine if slopes were
+    /// given), handling every event on the way. Bounded by `max_steps` integrator steps.
+    pub fn advance(&mut self, t_end: f64) -> Result<Report, ModelError> {
+        if !(t_end.is_finite() && t_end >= self.t) {
+            return Err(ModelError::BadTime { now: self.t, target: t_end });
+        }
+        let mut rep = Report::default();
+        let events_before = self.counters.events;
+        if self.zeno_hold {
+            self.zeno_hold = false;
+            self.zeno_streak = 0;
+        }
+        self.settle();
+        let mut restart = true;
+        while self.t < t_end {
+            if self.disc.mode == 0 && !self.p.compressible && (self.inputs.is_constant() || self.zeno_hold) {
+                // Nothing can move and no event can occur: x frozen, v = a = 0.
+                self.t = t_end;
+                break;
+            }
+            if rep.steps >= self.max_steps {
+                return Err(ModelError::StepLimit { t: self.t, steps: rep.steps });
+            }
+            rep.steps += 1;
+            let outcome = if self.p.compressible {
+                let before = self.rodas.stats();
+                let r = step_mode(&mut self.rodas, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, self.zeno_hold);
+                let after = self.rodas.stats();
+                self.count(before, after);
+                r
+            } else {
+                let before = self.dopri.stats();
+                let r = step_mode(&mut self.dopri, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, self.zeno_hold);
+                let after = self.dopri.stats();
+                self.count(before, after);
+                r
+            }
+            .map_err(|error| ModelError::Solver { t: self.t, error })?;
+            match outcome {
+                Outcome::Reached(t1, s1) => {
+                    self.t = t1;
+                    self.st = s1;
+                    restart = false;
+                }
+                Outcome::Event(te, s, kind) => {
+                    self.t = te;
+                    self.st = s;
+                    self.handle(kind);
+                    restart = true;
+                }
+            }
+        }
+        self.t = t_end;
+        rep.events = self.counters.events - events_before;
+        Ok(rep)
+    }
+
+    fn count(&mut self, before: crate::solver::Stats, after: crate::solver::Stats) {
+        self.counters.steps += after.accepted - before.accepted;
+        self.counters.rejected += after.rejected - before.rejected;
+        self.counters.rhs_evals += after.rhs_evals - before.rhs_evals;
+    }
+
+    /// Apply the transition of a located event at the current time and state.
+    fn handle(&mut self, kind: EventKind) {
+        let p = self.p;
+        let u = self.inputs.at(self.t);
+        let nd = match kind {
+            EventKind::VelocityZero => {
+                self.st.v = 0.0;
+                let fnet = f_net(&p, self.st.x, dp_of(&p, &self.st, &u), &u);
+                decide_from_rest(&p, 0, fnet)
+            }
+            EventKind::EndStop => {
+                let s = self.disc.mode;
+                self.st.x = s as f64 * 0.5 * p.stroke;
+                self.st.v = 0.0;
+                let fnet = f_net(&p, self.st.x, dp_of(&p, &self.st, &u), &u);
+                decide_from_rest(&p, s, fnet)
+            }
+            EventKind::BreakawayForward => Discrete { mode: 1, stop: 0 },
+            EventKind::BreakawayBackward => Discrete { mode: -1, stop: 0 },
+        };
+        if self.t - self.last_event_t < ZENO_DT {
+            self.zeno_streak += 1;
+        } else {
+            self.zeno_streak = 0;
+        }
+        self.last_event_t = self.t;
+        if self.zeno_streak >= ZENO_LIMIT {
+            self.st.v = 0.0;
+            self.zeno_hold = true;
+            self.zeno_streak = 0;
+            self.record(EventCause::Zeno, Discrete { mode: 0, stop: if nd.mode == 0 { nd.stop } else { 0 } });
+        } else {
+            self.record(kind.into(), nd);
+        }
+    }
+
+    /// Outputs at the current time.
+    pub fn outputs(&self) -> Outputs {
+        evaluate(&self.p, &self.disc, &self.st, &self.inputs.at(self.t)).0
+    }
+
+    /// First time derivatives of the real outputs at the current time (mode held), by a central
+    /// difference of width 2h along the trajectory; `mode` is 0.
+    pub fn output_derivatives(&self) -> Outputs {
+        let h = 1e-6;
+        let (_, der) = evaluate(&self.p, &self.disc, &self.st, &self.inputs.at(self.t));
+        let shift = |sgn: f64| {
+            let s = State {
+                x: self.st.x + sgn * h * der.x,
+                v: self.st.v + sgn * h * der.v,
+                p1: self.st.p1 + sgn * h * der.p1,
+                p2: self.st.p2 + sgn * h * der.p2,
+            };
+            evaluate(&self.p, &self.disc, &s, &self.inputs.at(self.t + sgn * h)).0
+        };
+        let (a, b) = (shift(1.0), shift(-1.0));
+        let d = |x: f64, y: f64| (x - y) / (2.0 * h);
+        Outputs {
+            x: der.x,
+            v: der.v,
+            a: d(a.a, b.a),
+            p1: d(a.p1, b.p1),
+            p2: d(a.p2, b.p2),
+            q1: d(a.q1, b.q1),
+            q2: d(a.q2, b.q2),
+            q_l: d(a.q_l, b.q_l),
+            f_t: d(a.f_t, b.f_t),
+            f_e: d(a.f_e, b.f_e),
+            f_s: d(a.f_s, b.f_s),
+            f_p: d(a.f_p, b.f_p),
+            mode: 0,
+        }
+    }
+
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+    pub fn state(&self) -> State {
+        self.st
+    }
+    pub fn discrete(&self) -> Discrete {
+        self.disc
+    }
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    pub fn resolved(&self) -> &Resolved {
+        &self.p
+    }
+    pub fn inputs(&self) -> Inputs {
+        self.inputs.at(self.t)
+    }
+    pub fn input_track(&self) -> InputTrack {
+        self.inputs
+    }
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+    pub fn linear(&self) -> Linear {
+        linear(&self.p)
+    }
+    /// True while the Zeno guard holds the piston.
+    pub fn zeno_hold(&self) -> bool {
+        self.zeno_hold
+    }
+    /// Events since the last `clear_events`.
+    pub fn events(&self) -> &EventLog {
+        &self.log
+    }
+    pub fn clear_events(&mut self) {
+        self.log = EventLog::default();
+    }
+
+    // ---- for an external solver (Model Exchange) ----
+
+    /// Number of continuous states: 2 (x, v) or 4 (x, v, p1, p2).
+    pub fn n_states(&self) -> usize {
+        if self.p.compressible { 4 } else { 2 }
+    }
+    /// Time derivative of the full state vector (x, v, p1, p2) in the current mode.
+    pub fn derivatives(&self) -> State {
+        evaluate(&self.p, &self.disc, &self.st, &self.inputs.at(self.t)).1
+    }
+    /// Event indicators of the current mode (see [`super::physics::indicators`]).
+    pub fn event_indicators(&self) -> [f64; N_INDICATORS] {
+        indicators(&self.p, &self.disc, &self.st, &self.inputs.at(self.t))
+    }
+
+    /// The complete simulation state.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            params: self.params,
+            t: self.t,
+            state: self.st,
+            discrete: self.disc,
+            inputs: self.inputs,
+            hint_explicit: self.dopri.step_hint(),
+            hint_implicit: self.rodas.step_hint(),
+            zeno_streak: self.zeno_streak,
+            zeno_hold: self.zeno_hold,
+            last_event_t: self.last_event_t,
+            counters: self.counters,
+        }
+    }
+
+    /// Continue from a snapshot (its parameters are validated first; nothing changes on error).
+    pub fn restore(&mut self, s: &Snapshot) -> Result<(), ModelError> {
+        let p = s.params.resolve()?;
+        let mut a = Actuator::new(s.params)?;
+        a.p = p;
+        a.t = s.t;
+        a.st = s.state;
+        a.disc = s.discrete;
+        a.inputs = s.inputs;
+        a.dopri.set_step_hint(s.hint_explicit);
+        a.rodas.set_step_hint(s.hint_implicit);
+        a.zeno_streak = s.zeno_streak;
+        a.zeno_hold = s.zeno_hold;
+        a.last_event_t = s.last_event_t;
+        a.counters = s.counters;
+        a.max_steps = self.max_steps;
+        a.log = EventLog::default();
+        *self = a;
+        Ok(())
+    }
+}

@@ -1,0 +1,75 @@
+//! Linear analysis of MODEL.md section 4 (paper eq. 5-7 and 16-25, rederived).
+
+use super::params::Resolved;
+
+/// The linear figures. Where a figure is undefined it is 0 (see each field).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Linear {
+    /// Hydraulic damping mu*(R1+R2)*A_p/(1+(R1+R2)*G_L) [N s/m].
+    pub c_h: f64,
+    /// Effective damping at v = 0, c + c_h + delta - xi*F0 [N s/m]; stable iff > 0.
+    pub d: f64,
+    /// First-order velocity time constant M/D [s]; 0 when D = 0.
+    pub tau1: f64,
+    /// Velocity gain per Pa of supply differential [m/(s Pa)]; 0 when D = 0.
+    pub k1: f64,
+    /// Velocity gain per N of F0 [m/(s N)]; 0 when D = 0.
+    pub k2: f64,
+    /// Natural frequency sqrt(K_o/M) [rad/s]; 0 without a load spring.
+    pub omega_n: f64,
+    /// Damping ratio D/(2*sqrt(K_o*M)) [1]; 0 without a load spring.
+    pub zeta: f64,
+    /// Critical lag (c + c_h + delta)/F0 [s/m]; 0 when F0 = 0.
+    pub xi_cr: f64,
+    /// Breakaway supply differential from rest F0*(1+(R1+R2)*G_L)/mu [Pa].
+    pub dps_min: f64,
+}
+
+/// mu = A_p*(1 - gamma) as in the paper (the linear analysis assumes the pressure term).
+pub fn linear(p: &Resolved) -> Linear {
+    let mu = p.a_p * (1.0 - p.gamma);
+    let rs = p.r1 + p.r2;
+    let c_h = mu * rs * p.a_p / p.alpha;
+    let d = p.c + c_h + p.delta - p.xi * p.f0;
+    let inv = |x: f64| if x != 0.0 { 1.0 / x } else { 0.0 };
+    let (omega_n, zeta) =
+        if p.k_o > 0.0 { ((p.k_o / p.m).sqrt(), d / (2.0 * (p.k_o * p.m).sqrt())) } else { (0.0, 0.0) };
+    Linear {
+        c_h,
+        d,
+        tau1: p.m * inv(d),
+        k1: mu / p.alpha * inv(d),
+        k2: inv(d),
+        omega_n,
+        zeta,
+        xi_cr: (p.c + c_h + p.delta) * inv(p.f0),
+        dps_min: p.f0 * p.alpha / mu,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::Params;
+
+    #[test]
+    fn defaults_match_model_md() {
+        let l = linear(&Params::default().resolve().unwrap());
+        assert!((l.c_h - 170.178).abs() < 5e-4, "c_h {}", l.c_h);
+        assert!((l.d - 144.963).abs() < 5e-4, "D {}", l.d);
+        assert!((l.tau1 - 0.26558).abs() < 5e-6, "tau1 {}", l.tau1);
+        assert!((l.dps_min - 27804.29).abs() < 5e-3, "dps_min {}", l.dps_min);
+        assert!((l.k2 - 1.0 / l.d).abs() < 1e-15);
+        assert_eq!((l.omega_n, l.zeta), (0.0, 0.0));
+        assert!((l.xi_cr - (l.c_h + 55.1) / 20.4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn spring_and_undefined_figures() {
+        let l = linear(&Params { k_o: 5e4, f0: 0.0, ..Params::default() }.resolve().unwrap());
+        assert!((l.omega_n - (5e4f64 / 38.5).sqrt()).abs() < 1e-12);
+        assert!((l.zeta - l.d / (2.0 * (5e4f64 * 38.5).sqrt())).abs() < 1e-12);
+        assert_eq!(l.xi_cr, 0.0);
+        assert_eq!(l.dps_min, 0.0);
+    }
+}

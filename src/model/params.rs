@@ -1,0 +1,472 @@
+//! Parameters of the actuator (MODEL.md section 5), their validation, and the geometry route
+//! (MODEL.md section 1) that derives A_p, delta, gamma and G_L from the clearance geometry.
+
+use core::f64::consts::PI;
+use core::fmt;
+
+/// The selectable friction laws of MODEL.md section 1 (Table 1 of the paper).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FrictionModel {
+    /// 1: (F0*s + delta*v)*exp(-xi*|v|) + F_p (eq. 1, case a).
+    ViscoElastic = 1,
+    /// 2: F0*exp(-xi*|v|)*s + delta*v + F_p (eq. 2, case c). The default.
+    IdealViscous = 2,
+    /// 3: F0*s + (delta - xi*F0)*v + F_p (eq. 3).
+    Linearized = 3,
+    /// 4: F0*exp(-xi*|v|)*s, no pressure term (case d).
+    Dry = 4,
+    /// 5: F_p only ("sliding friction only").
+    PressureOnly = 5,
+    /// 6: delta*v + F_p (constrained metallic contact, F0 = 0, case e).
+    ViscousPressure = 6,
+}
+
+impl FrictionModel {
+    pub const ALL: [FrictionModel; 6] = [
+        FrictionModel::ViscoElastic,
+        FrictionModel::IdealViscous,
+        FrictionModel::Linearized,
+        FrictionModel::Dry,
+        FrictionModel::PressureOnly,
+        FrictionModel::ViscousPressure,
+    ];
+
+    pub fn from_index(i: i32) -> Option<Self> {
+        Self::ALL.iter().copied().find(|m| *m as i32 == i)
+    }
+
+    /// The name used in MODEL.md and in the FMU's enumeration.
+    pub fn name(self) -> &'static str {
+        match self {
+            FrictionModel::ViscoElastic => "visco_elastic",
+            FrictionModel::IdealViscous => "ideal_viscous",
+            FrictionModel::Linearized => "linearized",
+            FrictionModel::Dry => "dry",
+            FrictionModel::PressureOnly => "pressure_only",
+            FrictionModel::ViscousPressure => "viscous_pressure",
+        }
+    }
+
+    /// Does the law contain the contact term F0 (and so a static limit F0)?
+    pub fn has_contact(self) -> bool {
+        matches!(
+            self,
+            FrictionModel::ViscoElastic | FrictionModel::IdealViscous | FrictionModel::Linearized | FrictionModel::Dry
+        )
+    }
+
+    /// Does the law contain the pressure term F_p = gamma*A_p*dp?
+    pub fn has_pressure_term(self) -> bool {
+        !matches!(self, FrictionModel::Dry)
+    }
+}
+
+/// The user-facing parameter set, named as the FMU's variables. Defaults are MODEL.md section 5.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params {
+    /// Moving mass [kg].
+    pub m: f64,
+    /// Piston area [m^2].
+    pub a_p: f64,
+    /// Contact (elastic) friction amplitude [N].
+    pub f0: f64,
+    /// Lag coefficient of the contact friction [s/m].
+    pub xi: f64,
+    /// Viscous shear coefficient [N s/m].
+    pub delta: f64,
+    /// Pressure friction ratio [1].
+    pub gamma: f64,
+    /// Supply-port resistance [Pa s/m^3].
+    pub r1: f64,
+    /// Return-port resistance [Pa s/m^3].
+    pub r2: f64,
+    /// Internal leakage conductance [m^3/(s Pa)].
+    pub g_l: f64,
+    /// Load spring [N/m].
+    pub k_o: f64,
+    /// Load damper [N s/m].
+    pub c: f64,
+    /// Friction law index 1..=6 (see [`FrictionModel`]).
+    pub friction_model: i32,
+    /// Compressible oil (states p1, p2) instead of the paper's incompressible model.
+    pub compressible: bool,
+    /// End stops at |x| = stroke/2 (always on when compressible).
+    pub end_stops: bool,
+    /// Derive A_p, delta, gamma, G_L from R_i, k, L, mu_oil.
+    pub use_geometry: bool,
+    /// Effective bulk modulus of the oil [Pa].
+    pub beta_e: f64,
+    /// Stroke [m]; x = 0 is mid-stroke.
+    pub stroke: f64,
+    /// Dead volume of each chamber [m^3].
+    pub v_dead: f64,
+    /// Initial position [m].
+    pub x0: f64,
+    /// Initial velocity [m/s].
+    pub v0: f64,
+    /// Initial chamber pressures [Pa] (compressible only).
+    pub p1_0: f64,
+    pub p2_0: f64,
+    /// Piston radius [m] (geometry route).
+    pub r_i: f64,
+    /// Clearance radius ratio R_i/R_o [1] (geometry route).
+    pub k: f64,
+    /// Land length [m] (geometry route).
+    pub l: f64,
+    /// Oil dynamic viscosity [Pa s] (geometry route).
+    pub mu_oil: f64,
+    /// Relative tolerance of the integrator.
+    pub rtol: f64,
+    /// Absolute tolerance of x [m] and v [m/s]; the pressures use atol * PRESSURE_ATOL_SCALE [Pa].
+    pub atol: f64,
+}
+
+/// The pressures' absolute tolerance is `atol * PRESSURE_ATOL_SCALE` Pa (1e-4 Pa at the default).
+pub const PRESSURE_ATOL_SCALE: f64 = 1e6;
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            m: 38.5,
+            a_p: PI * 0.016 * 0.016,
+            f0: 20.4,
+            xi: 3.937,
+            delta: 55.1,
+            gamma: -0.04,
+            r1: 1.442e8,
+            r2: 1.442e8,
+            g_l: 0.07 / 1.442e8,
+            k_o: 0.0,
+            c: 0.0,
+            friction_model: FrictionModel::IdealViscous as i32,
+            compressible: false,
+            end_stops: false,
+            use_geometry: false,
+            beta_e: 1.4e9,
+            stroke: 0.2,
+            v_dead: 1e-5,
+            x0: 0.0,
+            v0: 0.0,
+            p1_0: 0.0,
+            p2_0: 0.0,
+            r_i: 0.016,
+            k: 0.98,
+            l: 0.020,
+            mu_oil: 0.03,
+            rtol: 1e-8,
+            atol: 1e-10,
+        }
+    }
+}
+
+/// A parameter value that breaks a rule: names the parameter, its value and the rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamError {
+    pub name: &'static str,
+    pub value: f64,
+    pub rule: &'static str,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "parameter {} = {} is invalid: {}", self.name, self.value, self.rule)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// Validated parameters with the geometry route applied and derived constants precomputed.
+/// This is what the physics uses; only [`Params::resolve`] makes one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Resolved {
+    pub m: f64,
+    pub a_p: f64,
+    pub f0: f64,
+    pub xi: f64,
+    pub delta: f64,
+    pub gamma: f64,
+    pub r1: f64,
+    pub r2: f64,
+    pub g_l: f64,
+    pub k_o: f64,
+    pub c: f64,
+    pub law: FrictionModel,
+    pub compressible: bool,
+    pub end_stops: bool,
+    pub beta_e: f64,
+    pub stroke: f64,
+    pub v_dead: f64,
+    pub rtol: f64,
+    pub atol: f64,
+    /// 1 + (R1 + R2)*G_L.
+    pub alpha: f64,
+    /// A_p*(1 - gamma) when the law has the pressure term, else A_p: the net pressure force per Pa of dp.
+    pub mu_eff: f64,
+    /// gamma if the law has the pressure term, else 0.
+    pub gamma_eff: f64,
+    /// The static friction limit: F0 for laws 1-4, 0 for 5 and 6.
+    pub static_limit: f64,
+}
+
+/// Values derived by the geometry route.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geometry {
+    pub a_p: f64,
+    pub delta: f64,
+    pub gamma: f64,
+    pub g_l: f64,
+}
+
+/// MODEL.md section 1: A_p, delta, gamma (as printed in the paper) and G_L from R_i, k = R_i/R_o,
+/// L and mu_oil. Assumes 0 < k < 1 and positive lengths (checked by [`Params::validate`]).
+pub fn geometry(r_i: f64, k: f64, l: f64, mu_oil: f64) -> Geometry {
+    let r_o = r_i / k;
+    let ln_k = k.ln();
+    let a_p = PI * r_i * r_i;
+    let delta = 2.0 * PI * mu_oil * l / (-ln_k);
+    let gamma = k * k + (1.0 - k * k) / (2.0 * k * ln_k);
+    // R_o^4 - R_i^4 - (R_o^2 - R_i^2)^2/ln(R_o/R_i), factored to limit cancellation.
+    let d2 = r_o * r_o - r_i * r_i;
+    let g_l = PI / (8.0 * mu_oil * l) * d2 * ((r_o * r_o + r_i * r_i) - d2 / (-ln_k));
+    Geometry { a_p, delta, gamma, g_l }
+}
+
+fn err(name: &'static str, value: f64, rule: &'static str) -> ParamError {
+    ParamError { name, value, rule }
+}
+
+impl Params {
+    /// The real-valued parameters with their FMU names, in declaration order.
+    pub fn reals(&self) -> [(&'static str, f64); 24] {
+        [
+            ("M", self.m),
+            ("A_p", self.a_p),
+            ("F0", self.f0),
+            ("xi", self.xi),
+            ("delta", self.delta),
+            ("gamma", self.gamma),
+            ("R1", self.r1),
+            ("R2", self.r2),
+            ("G_L", self.g_l),
+            ("K_o", self.k_o),
+            ("c", self.c),
+            ("beta_e", self.beta_e),
+            ("stroke", self.stroke),
+            ("V_dead", self.v_dead),
+            ("x0", self.x0),
+            ("v0", self.v0),
+            ("p1_0", self.p1_0),
+            ("p2_0", self.p2_0),
+            ("R_i", self.r_i),
+            ("k", self.k),
+            ("L", self.l),
+            ("mu_oil", self.mu_oil),
+            ("rtol", self.rtol),
+            ("atol", self.atol),
+        ]
+    }
+
+    /// Check every rule; the first broken one is returned.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.resolve().map(|_| ())
+    }
+
+    /// Validate and resolve into the form the physics uses.
+    pub fn resolve(&self) -> Result<Resolved, ParamError> {
+        for (name, value) in self.reals() {
+            if !value.is_finite() {
+                return Err(err(name, value, "must be finite"));
+            }
+        }
+        let law = FrictionModel::from_index(self.friction_model).ok_or_else(|| {
+            err("friction_model", self.friction_model as f64, "must be an integer in 1..=6")
+        })?;
+        let (a_p, delta, gamma, g_l) = if self.use_geometry {
+            if !(self.r_i > 0.0) {
+                return Err(err("R_i", self.r_i, "must be > 0 when use_geometry is on"));
+            }
+            if !(self.k > 0.0 && self.k < 1.0) {
+                return Err(err("k", self.k, "must satisfy 0 < k < 1 when use_geometry is on"));
+            }
+            if !(self.l > 0.0) {
+                return Err(err("L", self.l, "must be > 0 when use_geometry is on"));
+            }
+            if !(self.mu_oil > 0.0) {
+                return Err(err("mu_oil", self.mu_oil, "must be > 0 when use_geometry is on"));
+            }
+            let g = geometry(self.r_i, self.k, self.l, self.mu_oil);
+            (g.a_p, g.delta, g.gamma, g.g_l)
+        } else {
+            (self.a_p, self.delta, self.gamma, self.g_l)
+        };
+        if !(self.m > 0.0) {
+            return Err(err("M", self.m, "must be > 0"));
+        }
+        if !(a_p > 0.0) {
+            return Err(err("A_p", a_p, "must be > 0"));
+        }
+        for (name, value) in [
+            ("F0", self.f0),
+            ("xi", self.xi),
+            ("delta", delta),
+            ("R1", self.r1),
+            ("R2", self.r2),
+            ("G_L", g_l),
+            ("K_o", self.k_o),
+            ("c", self.c),
+        ] {
+            if !(value >= 0.0) {
+                return Err(err(name, value, "must be >= 0"));
+            }
+        }
+        if !(1.0 - gamma > 0.0) {
+            return Err(err("gamma", gamma, "must satisfy 1 - gamma > 0"));
+        }
+        if !(self.rtol > 0.0 && self.rtol < 1.0) {
+            return Err(err("rtol", self.rtol, "must satisfy 0 < rtol < 1"));
+        }
+        if !(self.atol > 0.0) {
+            return Err(err("atol", self.atol, "must be > 0"));
+        }
+        if self.compressible {
+            for (name, value) in [
+                ("R1", self.r1),
+                ("R2", self.r2),
+                ("beta_e", self.beta_e),
+                ("stroke", self.stroke),
+                ("V_dead", self.v_dead),
+            ] {
+                if !(value > 0.0) {
+                    return Err(err(name, value, "must be > 0 when compressible is on"));
+                }
+            }
+        }
+        let end_stops = self.end_stops || self.compressible;
+        if end_stops {
+            if !(self.stroke > 0.0) {
+                return Err(err("stroke", self.stroke, "must be > 0 when end_stops is on"));
+            }
+            if !(self.x0.abs() <= 0.5 * self.stroke) {
+                return Err(err("x0", self.x0, "must lie inside the stroke, |x0| <= stroke/2, when end stops are on"));
+            }
+        }
+        let alpha = 1.0 + (self.r1 + self.r2) * g_l;
+        let gamma_eff = if law.has_pressure_term() { gamma } else { 0.0 };
+        let static_limit = if law.has_contact() { self.f0 } else { 0.0 };
+        Ok(Resolved {
+            m: self.m,
+            a_p,
+            f0: self.f0,
+            xi: self.xi,
+            delta,
+            gamma,
+            r1: self.r1,
+            r2: self.r2,
+            g_l,
+            k_o: self.k_o,
+            c: self.c,
+            law,
+            compressible: self.compressible,
+            end_stops,
+            beta_e: self.beta_e,
+            stroke: self.stroke,
+            v_dead: self.v_dead,
+            rtol: self.rtol,
+            atol: self.atol,
+            alpha,
+            mu_eff: a_p * (1.0 - gamma_eff),
+            gamma_eff,
+            static_limit,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn broken(f: impl FnOnce(&mut Params)) -> ParamError {
+        let mut p = Params::default();
+        f(&mut p);
+        p.validate().expect_err("must be rejected")
+    }
+
+    #[test]
+    fn defaults_are_valid_and_match_model_md() {
+        let r = Params::default().resolve().unwrap();
+        assert!((r.a_p - 8.042477e-4).abs() < 1e-10);
+        assert!((r.g_l - 4.854369e-10).abs() < 1e-15);
+        assert_eq!(r.law, FrictionModel::IdealViscous);
+        assert!(!r.end_stops);
+    }
+
+    #[test]
+    fn geometry_route_matches_model_md() {
+        let g = geometry(0.016, 0.98, 0.020, 0.03);
+        assert!((g.gamma - (-0.0397)).abs() < 5e-5, "gamma {}", g.gamma);
+        assert!((g.g_l / 4.911e-10 - 1.0).abs() < 1e-3, "G_L {}", g.g_l);
+        assert!((g.delta - 0.187).abs() < 5e-4, "delta {}", g.delta);
+        assert!((g.a_p - 8.042477e-4).abs() < 1e-10);
+        let p = Params { use_geometry: true, ..Params::default() };
+        let r = p.resolve().unwrap();
+        assert_eq!(r.delta, g.delta);
+        assert_eq!(r.gamma, g.gamma);
+        assert_eq!(r.g_l, g.g_l);
+    }
+
+    #[test]
+    fn every_rule_names_the_parameter() {
+        let cases: Vec<(&str, ParamError)> = vec![
+            ("M", broken(|p| p.m = 0.0)),
+            ("M", broken(|p| p.m = -1.0)),
+            ("A_p", broken(|p| p.a_p = 0.0)),
+            ("F0", broken(|p| p.f0 = -1.0)),
+            ("xi", broken(|p| p.xi = -0.1)),
+            ("delta", broken(|p| p.delta = -1.0)),
+            ("R1", broken(|p| p.r1 = -1.0)),
+            ("R2", broken(|p| p.r2 = -1.0)),
+            ("G_L", broken(|p| p.g_l = -1e-12)),
+            ("K_o", broken(|p| p.k_o = -1.0)),
+            ("c", broken(|p| p.c = -1.0)),
+            ("gamma", broken(|p| p.gamma = 1.0)),
+            ("gamma", broken(|p| p.gamma = 2.5)),
+            ("gamma", broken(|p| p.gamma = f64::INFINITY)),
+            ("friction_model", broken(|p| p.friction_model = 0)),
+            ("friction_model", broken(|p| p.friction_model = 7)),
+            ("M", broken(|p| p.m = f64::NAN)),
+            ("xi", broken(|p| p.xi = f64::NEG_INFINITY)),
+            ("x0", broken(|p| p.x0 = f64::NAN)),
+            ("p1_0", broken(|p| p.p1_0 = f64::INFINITY)),
+            ("rtol", broken(|p| p.rtol = 0.0)),
+            ("rtol", broken(|p| p.rtol = 1.5)),
+            ("atol", broken(|p| p.atol = 0.0)),
+            ("R1", broken(|p| { p.compressible = true; p.r1 = 0.0 })),
+            ("R2", broken(|p| { p.compressible = true; p.r2 = 0.0 })),
+            ("beta_e", broken(|p| { p.compressible = true; p.beta_e = 0.0 })),
+            ("stroke", broken(|p| { p.compressible = true; p.stroke = 0.0 })),
+            ("V_dead", broken(|p| { p.compressible = true; p.v_dead = 0.0 })),
+            ("stroke", broken(|p| { p.end_stops = true; p.stroke = -0.1 })),
+            ("x0", broken(|p| { p.end_stops = true; p.x0 = 0.11 })),
+            ("x0", broken(|p| { p.compressible = true; p.x0 = -0.2 })),
+            ("R_i", broken(|p| { p.use_geometry = true; p.r_i = 0.0 })),
+            ("k", broken(|p| { p.use_geometry = true; p.k = 1.0 })),
+            ("k", broken(|p| { p.use_geometry = true; p.k = 0.0 })),
+            ("L", broken(|p| { p.use_geometry = true; p.l = -1.0 })),
+            ("mu_oil", broken(|p| { p.use_geometry = true; p.mu_oil = 0.0 })),
+        ];
+        for (name, e) in cases {
+            assert_eq!(e.name, name, "{e}");
+            let text = e.to_string();
+            assert!(text.contains(name) && text.contains(e.rule), "{text}");
+        }
+        // The message carries the value.
+        let e = broken(|p| p.m = -2.5);
+        assert!(e.to_string().contains("-2.5"), "{e}");
+        // Compressible switches end stops on.
+        let p = Params { compressible: true, ..Params::default() };
+        assert!(p.resolve().unwrap().end_stops);
+        // Geometry parameters are only checked when the route is used.
+        let p = Params { k: 2.0, ..Params::default() };
+        assert!(p.validate().is_ok());
+    }
+}

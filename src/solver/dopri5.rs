@@ -1,0 +1,587 @@
+//! Dormand-Prince 5(4) explicit Runge-Kutta pair with FSAL, step-size control and 4th-order
+//! dense output.
+//!
+//! Coefficients: J. R. Dormand, P. J. Prince, "A family of embedded Runge-Kutta formulae",
+//! J. Comp. Appl. Math. 6 (1980) 19-26, as tabulated in E. Hairer, S. P. Norsett, G. Wanner,
+//! "Solving Ordinary Differential Equations I", 2nd ed., Table II.5.2, and in Hairer's code
+//! `dopri5.f` (subroutine DOPCOR). The dense output coefficients d1..d7 and the continuous
+//! extension (CONTD5) are those of `dopri5.f` (Shampine's 4th-order interpolant, HNW I, II.6).
+//! The step-size controller (PI with beta = 0.04, safety 0.9, 0.2 <= h_new/h <= 10) and the
+//! initial step algorithm (HINIT) follow `dopri5.f` as well.
+
+// `!(a > b)` is used deliberately so that NaN takes the safe branch; the constants keep all
+// digits printed in the cited sources.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use nalgebra::SVector;
+
+use super::{all_finite, error_norm, initial_step, min_step, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
+
+// Nodes.
+const C2: f64 = 0.2;
+const C3: f64 = 0.3;
+const C4: f64 = 0.8;
+const C5: f64 = 8.0 / 9.0;
+// Runge-Kutta matrix.
+const A21: f64 = 0.2;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+// 5th-order weights (= last row, FSAL).
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+// Error coefficients (b - b_hat).
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+// Dense output (dopri5.f).
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// Dormand-Prince 5(4) integrator for an N-dimensional system. Plain data: `Copy`, and a copy
+/// continues bit-for-bit identically to the original.
+#[derive(Clone, Copy, Debug)]
+pub struct Dopri5<const N: usize> {
+    tol: Tolerances<N>,
+    t: f64,
+    y: SVector<f64, N>,
+    t_prev: f64,
+    y_prev: SVector<f64, N>,
+    /// f(t, y) (first-same-as-last), valid if `k1_valid`.
+    k1: SVector<f64, N>,
+    k1_valid: bool,
+    /// Proposed size of the next step (0 = choose automatically).
+    h: f64,
+    /// Size of the last accepted step (0 after reset).
+    h_used: f64,
+    /// Dense output coefficients rcont2..rcont5 of dopri5.f (rcont1 = y_prev).
+    rcont: [SVector<f64, N>; 4],
+    /// err of the last accepted step (PI controller memory).
+    facold: f64,
+    max_step: f64,
+    fixed_step: Option<f64>,
+    max_rejections: u32,
+    safety: f64,
+    /// Bounds for h_new / h.
+    fac_min: f64,
+    fac_max: f64,
+    /// PI controller parameter (0 = classical I controller).
+    beta: f64,
+    stats: Stats,
+}
+
+impl<const N: usize> Dopri5<N> {
+    /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
+    pub fn new(tol: Tolerances<N>) -> Self {
+        Dopri5 {
+            tol,
+            t: 0.0,
+            y: SVector::zeros(),
+            t_prev: 0.0,
+            y_prev: SVector::zeros(),
+            k1: SVector::zeros(),
+            k1_valid: false,
+            h: 0.0,
+            h_used: 0.0,
+            rcont: [SVector::zeros(); 4],
+            facold: 1e-4,
+            max_step: f64::INFINITY,
+            fixed_step: None,
+            max_rejections: 50,
+            safety: 0.9,
+            fac_min: 0.2,
+            fac_max: 10.0,
+            beta: 0.04,
+            stats: Stats::default(),
+        }
+    }
+
+    /// Upper bound on the step size (default: infinity). Non-positive or NaN means no bound.
+    pub fn set_max_step(&mut self, hmax: f64) {
+        self.max_step = if hmax > 0.0 { hmax } else { f64::INFINITY };
+    }
+
+    /// `Some(h)`: take constant steps of size h (still clipped at `t_max`), with no error
+    /// control (every finite step is accepted; a non-finite one is an error). `None`: adaptive.
+    pub fn set_fixed_step(&mut self, h: Option<f64>) {
+        self.fixed_step = h.filter(|h| *h > 0.0 && h.is_finite());
+    }
+
+    /// Maximum number of consecutive rejected trial steps within one `step` call (default 50).
+    pub fn set_max_rejections(&mut self, n: u32) {
+        self.max_rejections = n.max(1);
+    }
+
+    /// Step-size controller settings: safety factor (default 0.9), bounds of h_new/h (default
+    /// 0.2 and 10), PI parameter beta (default 0.04; 0 gives the classical controller).
+    pub fn set_controller(&mut self, safety: f64, fac_min: f64, fac_max: f64, beta: f64) {
+        self.safety = safety;
+        self.fac_min = fac_min;
+        self.fac_max = fac_max;
+        self.beta = beta;
+    }
+
+    /// Size of the last accepted step, t() - t_prev() as used by the method (0 after reset).
+    pub fn last_step_size(&self) -> f64 {
+        self.h_used
+    }
+}
+
+impl<const N: usize> Integrator<N> for Dopri5<N> {
+    fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool) {
+        self.t = t0;
+        self.y = *y0;
+        self.t_prev = t0;
+        self.y_prev = *y0;
+        self.k1_valid = false;
+        self.h_used = 0.0;
+        self.rcont = [SVector::zeros(); 4];
+        self.facold = 1e-4;
+        if !keep_step_hint {
+            self.h = 0.0;
+        }
+    }
+
+    fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_max: f64) -> Result<(), StepError> {
+        let t = self.t;
+        if !(t_max > t) {
+            return Ok(());
+        }
+        let y = self.y;
+        if !self.k1_valid {
+            self.k1 = sys.rhs(t, &y);
+            self.stats.rhs_evals += 1;
+            if !all_finite(&self.k1) {
+                return Err(StepError::NonFinite { t });
+            }
+            self.k1_valid = true;
+        }
+        let k1 = self.k1;
+        let mut h = match self.fixed_step {
+            Some(hf) => hf,
+            None => {
+                if !(self.h > 0.0 && self.h.is_finite()) {
+                    self.stats.rhs_evals += 1;
+                    initial_step(sys, t, &y, &k1, &self.tol, 5.0, self.max_step)
+                } else {
+                    self.h
+                }
+            }
+        };
+        h = h.min(self.max_step);
+        let expo1 = 0.2 - self.beta * 0.75;
+        let facc1 = 1.0 / self.fac_min;
+        let facc2 = 1.0 / self.fac_max;
+        let mut rejects: u32 = 0;
+        let mut cause = RejectCause::None;
+        loop {
+            // Clip at t_max (Hairer: stretch by up to 1 % to avoid a tiny last step).
+            let remaining = t_max - t;
+            let stretch = if self.fixed_step.is_some() { 1.0 + 1e-9 } else { 1.01 };
+            let clipped = t + stretch * h >= t_max && remaining <= self.max_step.max(h);
+            let hs = if clipped { remaining } else { h };
+            if hs < min_step(t) || !hs.is_finite() {
+                return Err(cause.too_small(t, hs));
+            }
+
+            let k2 = sys.rhs(t + C2 * hs, &(y + k1 * (A21 * hs)));
+            let k3 = sys.rhs(t + C3 * hs, &(y + (k1 * A31 + k2 * A32) * hs));
+            let k4 = sys.rhs(t + C4 * hs, &(y + (k1 * A41 + k2 * A42 + k3 * A43) * hs));
+            let k5 = sys.rhs(t + C5 * hs, &(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * hs));
+            let ys = y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * hs;
+            let k6 = sys.rhs(t + hs, &ys);
+            let y1 = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * hs;
+            let t_new = if clipped { t_max } else { t + hs };
+            let k7 = sys.rhs(t_new, &y1);
+            self.stats.rhs_evals += 6;
+
+            let finite = all_finite(&k2)
+                && all_finite(&k3)
+                && all_finite(&k4)
+                && all_finite(&k5)
+                && all_finite(&k6)
+                && all_finite(&y1)
+                && all_finite(&k7);
+            let err = if finite {
+                let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * hs;
+                error_norm(&e, &y, &y1, &self.tol)
+            } else {
+                f64::NAN
+            };
+
+            if !err.is_finite() {
+                // Non-finite values: halve the step and retry.
+                self.stats.rejected += 1;
+                rejects += 1;
+                cause = RejectCause::NonFinite;
+                if self.fixed_step.is_some() || rejects >= self.max_rejections {
+                    return Err(StepError::NonFinite { t });
+                }
+                h = 0.5 * hs;
+                continue;
+            }
+
+            if self.fixed_step.is_some() || err <= 1.0 {
+                // Accept.
+                let mut hnew = if self.fixed_step.is_some() {
+                    h
+                } else {
+                    let fac11 = err.powf(expo1);
+                    let fac = (fac11 / self.facold.powf(self.beta) / self.safety).min(facc1).max(facc2);
+                    self.facold = err.max(1e-4);
+                    let mut hn = hs / fac;
+                    if cause != RejectCause::None {
+                        hn = hn.min(hs);
+                    }
+                    // Clipping must not shrink the proposal: if the controller would not have
+                    // reduced the clipped step, keep at least the unclipped step size.
+                    if clipped && hn >= hs {
+                        hn = hn.max(h);
+                    }
+                    hn
+                };
+                hnew = hnew.min(self.max_step);
+                let ydiff = y1 - y;
+                let bspl = k1 * hs - ydiff;
+                self.rcont = [
+                    ydiff,
+                    bspl,
+                    ydiff - k7 * hs - bspl,
+                    (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * hs,
+                ];
+                self.t_prev = t;
+                self.y_prev = y;
+                self.t = t_new;
+                self.y = y1;
+                self.k1 = k7;
+                self.h_used = hs;
+                if self.fixed_step.is_none() {
+                    self.h = hnew;
+                }
+                self.stats.accepted += 1;
+                return Ok(());
+            }
+
+            // Reject.
+            self.stats.rejected += 1;
+            rejects += 1;
+            cause = RejectCause::Error;
+            if rejects >= self.max_rejections {
+                return Err(StepError::TooManyRejections { t });
+            }
+            let fac11 = err.powf(expo1);
+            h = hs / facc1.min(fac11 / self.safety);
+        }
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &SVector<f64, N> {
+        &self.y
+    }
+
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+
+    fn dense(&self, t: f64) -> SVector<f64, N> {
+        if t == self.t || self.h_used == 0.0 {
+            return self.y;
+        }
+        if t == self.t_prev {
+            return self.y_prev;
+        }
+        let s = (t - self.t_prev) / self.h_used;
+        let s1 = 1.0 - s;
+        let [r2, r3, r4, r5] = &self.rcont;
+        self.y_prev + (r2 + (r3 + (r4 + r5 * s1) * s) * s1) * s
+    }
+
+    fn set_tolerances(&mut self, tol: Tolerances<N>) {
+        self.tol = tol;
+    }
+
+    fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    fn step_hint(&self) -> f64 {
+        self.h
+    }
+
+    fn set_step_hint(&mut self, h: f64) {
+        self.h = if h > 0.0 && h.is_finite() { h } else { 0.0 };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{SMatrix, SVector};
+
+    /// Damped rotation y' = A y, A = [[-0.1, 1], [-1, -0.1]].
+    pub(crate) struct Rot;
+    impl OdeSystem<2> for Rot {
+        fn rhs(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+            SVector::<f64, 2>::new(-0.1 * y[0] + y[1], -y[0] - 0.1 * y[1])
+        }
+        fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+            (SMatrix::<f64, 2, 2>::new(-0.1, 1.0, -1.0, -0.1), SVector::zeros())
+        }
+    }
+    fn rot_exact(t: f64) -> SVector<f64, 2> {
+        (-0.1 * t).exp() * SVector::<f64, 2>::new(t.cos(), -t.sin())
+    }
+
+    /// Nonlinear oscillator y1' = r2 y2, y2' = -r2 y1 with r2 = y1^2 + y2^2; y(0) = (0, 1):
+    /// y = (sin t, cos t).
+    pub(crate) struct NonLin;
+    impl OdeSystem<2> for NonLin {
+        fn rhs(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+            let r2 = y[0] * y[0] + y[1] * y[1];
+            SVector::<f64, 2>::new(r2 * y[1], -r2 * y[0])
+        }
+        fn jacobian(&self, _t: f64, y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+            let (a, b) = (y[0], y[1]);
+            let r2 = a * a + b * b;
+            (SMatrix::<f64, 2, 2>::new(2.0 * a * b, r2 + 2.0 * b * b, -r2 - 2.0 * a * a, -2.0 * a * b), SVector::zeros())
+        }
+    }
+
+    /// y' = cos(t) y, y(0) = 1: y = exp(sin t).
+    struct NonAuto;
+    impl OdeSystem<1> for NonAuto {
+        fn rhs(&self, t: f64, y: &SVector<f64, 1>) -> SVector<f64, 1> {
+            SVector::<f64, 1>::new(t.cos() * y[0])
+        }
+        fn jacobian(&self, t: f64, y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
+            (SMatrix::<f64, 1, 1>::new(t.cos()), SVector::<f64, 1>::new(-t.sin() * y[0]))
+        }
+    }
+
+    struct NanRhs;
+    impl OdeSystem<2> for NanRhs {
+        fn rhs(&self, t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+            if t > 0.5 { SVector::<f64, 2>::new(f64::NAN, 0.0) } else { -y }
+        }
+        fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+            (-SMatrix::<f64, 2, 2>::identity(), SVector::zeros())
+        }
+    }
+
+    fn tol<const N: usize>(rtol: f64, atol: f64) -> Tolerances<N> {
+        Tolerances { rtol, atol: SVector::repeat(atol) }
+    }
+
+    /// Fixed-step run; returns (max error at t_end, max error of dense output at step midpoints).
+    pub(crate) fn fixed_run<const N: usize, S: OdeSystem<N>>(
+        sys: &S,
+        y0: SVector<f64, N>,
+        exact: &dyn Fn(f64) -> SVector<f64, N>,
+        t_end: f64,
+        n: usize,
+    ) -> (f64, f64) {
+        let mut d = Dopri5::<N>::new(tol(1e-6, 1e-6));
+        d.set_fixed_step(Some(t_end / n as f64));
+        d.reset(0.0, &y0, false);
+        let mut dense_err: f64 = 0.0;
+        let mut steps = 0;
+        while d.t() < t_end {
+            d.step(sys, t_end).unwrap();
+            steps += 1;
+            let tm = 0.5 * (d.t_prev() + d.t());
+            dense_err = dense_err.max((d.dense(tm) - exact(tm)).amax());
+        }
+        assert_eq!(steps, n);
+        ((d.y() - exact(t_end)).amax(), dense_err)
+    }
+
+    fn orders(errs: &[(f64, f64)]) -> (Vec<f64>, Vec<f64>) {
+        let o = |a: f64, b: f64| (a / b).log2();
+        (
+            errs.windows(2).map(|w| o(w[0].0, w[1].0)).collect(),
+            errs.windows(2).map(|w| o(w[0].1, w[1].1)).collect(),
+        )
+    }
+
+    fn check_orders<const N: usize, S: OdeSystem<N>>(
+        name: &str,
+        sys: &S,
+        y0: SVector<f64, N>,
+        exact: &dyn Fn(f64) -> SVector<f64, N>,
+        t_end: f64,
+        n0: usize,
+    ) {
+        let errs: Vec<(f64, f64)> = [1, 2, 4, 8].iter().map(|k| fixed_run(sys, y0, exact, t_end, n0 * k)).collect();
+        let (po, pd) = orders(&errs);
+        println!("dopri5 {name}: errors {errs:?}, orders {po:?}, dense orders {pd:?}");
+        for p in &po {
+            assert!((4.7..=5.5).contains(p), "{name}: order {p}");
+        }
+        for p in &pd {
+            assert!(*p >= 4.0, "{name}: dense order {p}");
+        }
+    }
+
+    #[test]
+    fn convergence_order() {
+        check_orders("rotation", &Rot, SVector::<f64, 2>::new(1.0, 0.0), &rot_exact, 5.0, 20);
+        check_orders("nonlinear", &NonLin, SVector::<f64, 2>::new(0.0, 1.0), &|t| SVector::<f64, 2>::new(t.sin(), t.cos()), 5.0, 80);
+        check_orders("cos(t)y", &NonAuto, SVector::<f64, 1>::new(1.0), &|t| SVector::<f64, 1>::new(t.sin().exp()), 5.0, 40);
+    }
+
+    fn adaptive_err(rtol: f64, atol: f64) -> (f64, u64) {
+        let mut d = Dopri5::<2>::new(tol(rtol, atol));
+        d.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
+        while d.t() < 10.0 {
+            d.step(&Rot, 10.0).unwrap();
+        }
+        assert_eq!(d.t(), 10.0);
+        let ex = rot_exact(10.0);
+        ((d.y() - ex).norm() / ex.norm(), d.stats().accepted)
+    }
+
+    #[test]
+    fn adaptive_accuracy() {
+        let (e8, n8) = adaptive_err(1e-8, 1e-10);
+        let (e10, n10) = adaptive_err(1e-10, 1e-12);
+        let (e6, n6) = adaptive_err(1e-6, 1e-8);
+        println!("dopri5 adaptive: rtol 1e-6: {e6:e} ({n6} steps), 1e-8: {e8:e} ({n8}), 1e-10: {e10:e} ({n10})");
+        assert!(e8 < 1e-6);
+        assert!(e10 < e8 && e8 < e6);
+        assert!(n10 > n8 && n8 > n6);
+
+        let mut d = Dopri5::<1>::new(tol(1e-8, 1e-10));
+        d.reset(0.0, &SVector::<f64, 1>::new(1.0), false);
+        while d.t() < 10.0 {
+            d.step(&NonAuto, 10.0).unwrap();
+        }
+        let ex = 10f64.sin().exp();
+        let rel = (d.y()[0] - ex).abs() / ex;
+        println!("dopri5 cos(t)y adaptive rel err {rel:e}, {} steps", d.stats().accepted);
+        assert!(rel < 1e-6);
+    }
+
+    #[test]
+    fn clipping_lands_exactly() {
+        let mut d = Dopri5::<2>::new(tol(1e-8, 1e-10));
+        d.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
+        // Free run first to get a large step proposal.
+        d.step(&Rot, 1.0).unwrap();
+        d.step(&Rot, 1.0).unwrap();
+        let t0 = d.t();
+        let h_before = d.step_hint();
+        assert!(h_before > 0.01);
+        for k in 1..=100 {
+            let tk = t0 + 0.001 * k as f64;
+            d.step(&Rot, tk).unwrap();
+            assert_eq!(d.t(), tk);
+            // Clipping does not shrink the proposal.
+            assert!(d.step_hint() >= h_before * 0.999, "{} < {}", d.step_hint(), h_before);
+        }
+        let ex = rot_exact(d.t());
+        assert!((d.y() - ex).amax() < 1e-8);
+    }
+
+    #[test]
+    fn dense_exact_at_ends() {
+        let mut d = Dopri5::<2>::new(tol(1e-6, 1e-8));
+        d.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
+        assert_eq!(d.dense(0.0), SVector::<f64, 2>::new(1.0, 0.0));
+        for _ in 0..5 {
+            let y_before = *d.y();
+            d.step(&Rot, 3.0).unwrap();
+            assert_eq!(d.dense(d.t_prev()), y_before);
+            assert_eq!(d.dense(d.t()), *d.y());
+            // And continuous up to rounding near the ends.
+            let h = d.t() - d.t_prev();
+            // |y'| <= 1.01 |y| <= 1.01 here.
+            assert!((d.dense(d.t() - 1e-9 * h) - d.y()).amax() < 1.1e-9 * h + 1e-15);
+            assert!((d.dense(d.t_prev() + 1e-9 * h) - y_before).amax() < 1.1e-9 * h + 1e-15);
+        }
+    }
+
+    #[test]
+    fn nan_gives_error_and_keeps_state() {
+        let mut d = Dopri5::<2>::new(tol(1e-6, 1e-8));
+        d.reset(0.0, &SVector::<f64, 2>::new(1.0, 2.0), false);
+        let mut res = Ok(());
+        for _ in 0..1000 {
+            res = d.step(&NanRhs, 2.0);
+            if res.is_err() {
+                break;
+            }
+        }
+        let snap = d;
+        assert!(matches!(res, Err(StepError::NonFinite { .. })), "{res:?}");
+        assert!(d.t() <= 0.5 && d.t() > 0.4, "t = {}", d.t());
+        assert!(d.y().iter().all(|x| x.is_finite()));
+        assert_eq!(d.t(), snap.t());
+        assert_eq!(d.y(), snap.y());
+        // Retrying fails again without touching the state.
+        assert!(d.step(&NanRhs, 2.0).is_err());
+        assert_eq!(d.t(), snap.t());
+        assert_eq!(*d.y(), *snap.y());
+        // NaN at the initial point.
+        d.reset(1.0, &SVector::<f64, 2>::new(1.0, 2.0), false);
+        assert_eq!(d.step(&NanRhs, 2.0), Err(StepError::NonFinite { t: 1.0 }));
+        assert_eq!(d.t(), 1.0);
+    }
+
+    #[test]
+    fn copy_reproduces_bit_for_bit() {
+        let mut a = Dopri5::<2>::new(tol(1e-7, 1e-9));
+        a.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
+        for _ in 0..7 {
+            a.step(&Rot, 10.0).unwrap();
+        }
+        let mut b = a;
+        for _ in 0..20 {
+            a.step(&Rot, 10.0).unwrap();
+            b.step(&Rot, 10.0).unwrap();
+            assert_eq!(a.t().to_bits(), b.t().to_bits());
+            assert_eq!(a.y(), b.y());
+        }
+        // reset with keep_step_hint keeps the proposal.
+        let h = a.step_hint();
+        a.reset(a.t(), &a.y().clone(), true);
+        assert_eq!(a.step_hint(), h);
+        a.reset(a.t(), &a.y().clone(), false);
+        assert_eq!(a.step_hint(), 0.0);
+    }
+
+    #[test]
+    fn max_step_is_respected() {
+        let mut d = Dopri5::<2>::new(tol(1e-4, 1e-6));
+        d.set_max_step(0.01);
+        d.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
+        while d.t() < 1.0 {
+            d.step(&Rot, 1.0).unwrap();
+            assert!(d.t() - d.t_prev() <= 0.01 * 1.0000001);
+        }
+        assert!(d.stats().accepted >= 100);
+    }
+}

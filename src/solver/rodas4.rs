@@ -1,0 +1,711 @@
+//! RODAS: L-stable, stiffly accurate linearly implicit Rosenbrock method of order 4 with an
+//! embedded method of order 3 and a 3rd-order dense output.
+//!
+//! Method and coefficients: E. Hairer, G. Wanner, "Solving Ordinary Differential Equations II",
+//! 2nd ed., Section VI.4 (method "RODAS"), as implemented in Hairer's code `rodas.f`
+//! (subroutine ROCOE, METH = 1: gamma = 0.25, c2 = 0.386, c3 = 0.21, c4 = 0.63; the a_ij of the
+//! transformed stage values, c_ij = C_ij/h couplings, d_i = h*gamma_i sums for df/dt, and the
+//! dense output coefficients d21..d35, here called H2j and H3j). The step itself follows
+//! `rodas.f` (stages with SLVROD, error = AK6, CONTRO for dense output) and its step-size
+//! controller (safety 0.9, 0.2 <= h_new/h <= 6, Gustafsson's predictive controller).
+//!
+//! Each stage solves (1/(h gamma) I - J) k_i = f(t + c_i h, Y_i) + d_i h f_t + sum_j c_ij/h k_j,
+//! with J = df/dy and f_t = df/dt evaluated once per accepted point, and the LU factorisation of
+//! the iteration matrix (nalgebra's fixed-size LU, no allocation) reused for all six stages.
+
+// `!(a > b)` is used deliberately so that NaN takes the safe branch; the constants keep all
+// digits printed in the cited sources.
+#![allow(clippy::excessive_precision, clippy::neg_cmp_op_on_partial_ord)]
+
+use nalgebra::{Const, DimMin, SMatrix, SVector};
+
+use super::{all_finite, error_norm, initial_step, min_step, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
+
+// ROCOE, METH = 1 (Hairer's rodas.f).
+const C2: f64 = 0.386;
+const C3: f64 = 0.21;
+const C4: f64 = 0.63;
+const D1: f64 = 0.25;
+const D2: f64 = -0.1043;
+const D3: f64 = 0.1035;
+const D4: f64 = -0.3620000000000023e-01;
+const A21: f64 = 0.1544000000000000e+01;
+const A31: f64 = 0.9466785280815826e+00;
+const A32: f64 = 0.2557011698983284e+00;
+const A41: f64 = 0.3314825187068521e+01;
+const A42: f64 = 0.2896124015972201e+01;
+const A43: f64 = 0.9986419139977817e+00;
+const A51: f64 = 0.1221224509226641e+01;
+const A52: f64 = 0.6019134481288629e+01;
+const A53: f64 = 0.1253708332932087e+02;
+const A54: f64 = -0.6878860361058950e+00;
+const C21: f64 = -0.5668800000000000e+01;
+const C31: f64 = -0.2430093356833875e+01;
+const C32: f64 = -0.2063599157091915e+00;
+const C41: f64 = -0.1073529058151375e+00;
+const C42: f64 = -0.9594562251023355e+01;
+const C43: f64 = -0.2047028614809616e+02;
+const C51: f64 = 0.7496443313967647e+01;
+const C52: f64 = -0.1024680431464352e+02;
+const C53: f64 = -0.3399990352819905e+02;
+const C54: f64 = 0.1170890893206160e+02;
+const C61: f64 = 0.8083246795921522e+01;
+const C62: f64 = -0.7981132988064893e+01;
+const C63: f64 = -0.3152159432874371e+02;
+const C64: f64 = 0.1631930543123136e+02;
+const C65: f64 = -0.6058818238834054e+01;
+const GAMMA: f64 = 0.25;
+// Dense output (ROCOE's D21..D35).
+const H21: f64 = 0.1012623508344586e+02;
+const H22: f64 = -0.7487995877610167e+01;
+const H23: f64 = -0.3480091861555747e+02;
+const H24: f64 = -0.7992771707568823e+01;
+const H25: f64 = 0.1025137723295662e+01;
+const H31: f64 = -0.6762803392801253e+00;
+const H32: f64 = 0.6087714651680015e+01;
+const H33: f64 = 0.1643084320892478e+02;
+const H34: f64 = 0.2476722511418386e+02;
+const H35: f64 = -0.6594389125716872e+01;
+
+/// RODAS (order 4(3)) integrator for an N-dimensional system. Plain data: `Copy`, and a copy
+/// continues bit-for-bit identically to the original.
+///
+/// Stepping needs the bound `Const<N>: DimMin<Const<N>, Output = Const<N>>` (required by
+/// nalgebra's LU), which holds for every concrete N.
+#[derive(Clone, Copy, Debug)]
+pub struct Rodas4<const N: usize> {
+    tol: Tolerances<N>,
+    t: f64,
+    y: SVector<f64, N>,
+    t_prev: f64,
+    y_prev: SVector<f64, N>,
+    /// Proposed size of the next step (0 = choose automatically).
+    h: f64,
+    /// Size of the last accepted step (0 after reset).
+    h_used: f64,
+    /// Dense output coefficients (CONT(NN2..), CONT(NN3..) of rodas.f).
+    cont: [SVector<f64, N>; 2],
+    /// Gustafsson controller memory: last accepted step and its error; count since reset.
+    hacc: f64,
+    erracc: f64,
+    n_acc: u32,
+    max_step: f64,
+    fixed_step: Option<f64>,
+    max_rejections: u32,
+    safety: f64,
+    fac_min: f64,
+    fac_max: f64,
+    predictive: bool,
+    stats: Stats,
+}
+
+impl<const N: usize> Rodas4<N> {
+    /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
+    pub fn new(tol: Tolerances<N>) -> Self {
+        Rodas4 {
+            tol,
+            t: 0.0,
+            y: SVector::zeros(),
+            t_prev: 0.0,
+            y_prev: SVector::zeros(),
+            h: 0.0,
+            h_used: 0.0,
+            cont: [SVector::zeros(); 2],
+            hacc: 0.0,
+            erracc: 1e-2,
+            n_acc: 0,
+            max_step: f64::INFINITY,
+            fixed_step: None,
+            max_rejections: 50,
+            safety: 0.9,
+            fac_min: 0.2,
+            fac_max: 6.0,
+            predictive: true,
+            stats: Stats::default(),
+        }
+    }
+
+    /// Upper bound on the step size (default: infinity). Non-positive or NaN means no bound.
+    pub fn set_max_step(&mut self, hmax: f64) {
+        self.max_step = if hmax > 0.0 { hmax } else { f64::INFINITY };
+    }
+
+    /// `Some(h)`: take constant steps of size h (still clipped at `t_max`), with no error
+    /// control (every finite step is accepted; a non-finite one or a singular matrix is an
+    /// error). `None`: adaptive.
+    pub fn set_fixed_step(&mut self, h: Option<f64>) {
+        self.fixed_step = h.filter(|h| *h > 0.0 && h.is_finite());
+    }
+
+    /// Maximum number of consecutive rejected trial steps within one `step` call (default 50).
+    pub fn set_max_rejections(&mut self, n: u32) {
+        self.max_rejections = n.max(1);
+    }
+
+    /// Step-size controller settings: safety factor (default 0.9), bounds of h_new/h (default
+    /// 0.2 and 6), Gustafsson's predictive controller on/off (default on).
+    pub fn set_controller(&mut self, safety: f64, fac_min: f64, fac_max: f64, predictive: bool) {
+        self.safety = safety;
+        self.fac_min = fac_min;
+        self.fac_max = fac_max;
+        self.predictive = predictive;
+    }
+
+    /// Size of the last accepted step (0 after reset).
+    pub fn last_step_size(&self) -> f64 {
+        self.h_used
+    }
+}
+
+impl<const N: usize> Integrator<N> for Rodas4<N>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool) {
+        self.t = t0;
+        self.y = *y0;
+        self.t_prev = t0;
+        self.y_prev = *y0;
+        self.h_used = 0.0;
+        self.cont = [SVector::zeros(); 2];
+        self.hacc = 0.0;
+        self.erracc = 1e-2;
+        self.n_acc = 0;
+        if !keep_step_hint {
+            self.h = 0.0;
+        }
+    }
+
+    fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_max: f64) -> Result<(), StepError> {
+        let t = self.t;
+        if !(t_max > t) {
+            return Ok(());
+        }
+        let y = self.y;
+        let f0 = sys.rhs(t, &y);
+        let (jac, ft) = sys.jacobian(t, &y);
+        self.stats.rhs_evals += 1;
+        self.stats.jac_evals += 1;
+        if !(all_finite(&f0) && all_finite(&jac) && all_finite(&ft)) {
+            return Err(StepError::NonFinite { t });
+        }
+        let mut h = match self.fixed_step {
+            Some(hf) => hf,
+            None => {
+                if !(self.h > 0.0 && self.h.is_finite()) {
+                    self.stats.rhs_evals += 1;
+                    initial_step(sys, t, &y, &f0, &self.tol, 4.0, self.max_step)
+                } else {
+                    self.h
+                }
+            }
+        };
+        h = h.min(self.max_step);
+        let fac1 = 1.0 / self.fac_min; // 5
+        let fac2 = 1.0 / self.fac_max; // 1/6
+        let mut rejects: u32 = 0;
+        let mut cause = RejectCause::None;
+        let ident = SMatrix::<f64, N, N>::identity();
+        loop {
+            let remaining = t_max - t;
+            let stretch = if self.fixed_step.is_some() { 1.0 + 1e-9 } else { 1.01 };
+            let clipped = t + stretch * h >= t_max && remaining <= self.max_step;
+            let hs = if clipped { remaining } else { h };
+            if hs < min_step(t) || !hs.is_finite() {
+                return Err(cause.too_small(t, hs));
+            }
+            let t_new = if clipped { t_max } else { t + hs };
+
+            // Iteration matrix E = 1/(h gamma) I - J, factorised once for all stages.
+            let lu = (ident * (1.0 / (hs * GAMMA)) - jac).lu();
+            if !lu.is_invertible() {
+                self.stats.rejected += 1;
+                rejects += 1;
+                cause = RejectCause::Singular;
+                if self.fixed_step.is_some() || rejects >= self.max_rejections {
+                    return Err(StepError::SingularMatrix { t });
+                }
+                h = 0.5 * hs;
+                continue;
+            }
+            let inv_h = 1.0 / hs;
+            let mut ok = true;
+            let mut solve = |mut b: SVector<f64, N>| -> SVector<f64, N> {
+                if !lu.solve_mut(&mut b) {
+                    ok = false;
+                }
+                b
+            };
+            let k1 = solve(f0 + ft * (hs * D1));
+            let f = sys.rhs(t + C2 * hs, &(y + k1 * A21));
+            let k2 = solve(f + ft * (hs * D2) + k1 * (C21 * inv_h));
+            let f = sys.rhs(t + C3 * hs, &(y + k1 * A31 + k2 * A32));
+            let k3 = solve(f + ft * (hs * D3) + (k1 * C31 + k2 * C32) * inv_h);
+            let f = sys.rhs(t + C4 * hs, &(y + k1 * A41 + k2 * A42 + k3 * A43));
+            let k4 = solve(f + ft * (hs * D4) + (k1 * C41 + k2 * C42 + k3 * C43) * inv_h);
+            let y5 = y + k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54;
+            let f = sys.rhs(t_new, &y5);
+            let k5 = solve(f + (k1 * C51 + k2 * C52 + k3 * C53 + k4 * C54) * inv_h);
+            // Embedded solution (order 3).
+            let y6 = y5 + k5;
+            let f = sys.rhs(t_new, &y6);
+            let k6 = solve(f + (k1 * C61 + k2 * C62 + k3 * C63 + k4 * C64 + k5 * C65) * inv_h);
+            // New solution (order 4); k6 is the error estimate.
+            let y1 = y6 + k6;
+            self.stats.rhs_evals += 5;
+
+            let err = if ok && all_finite(&y1) && all_finite(&k6) {
+                error_norm(&k6, &y, &y1, &self.tol)
+            } else {
+                f64::NAN
+            };
+            if !err.is_finite() {
+                self.stats.rejected += 1;
+                rejects += 1;
+                cause = RejectCause::NonFinite;
+                if self.fixed_step.is_some() || rejects >= self.max_rejections {
+                    return Err(StepError::NonFinite { t });
+                }
+                h = 0.5 * hs;
+                continue;
+            }
+
+            let mut fac = (err.powf(0.25) / self.safety).min(fac1).max(fac2);
+            if self.fixed_step.is_some() || err <= 1.0 {
+                // Accept.
+                let mut hnew = hs / fac;
+                if self.fixed_step.is_none() {
+                    if self.predictive {
+                        if self.n_acc >= 1 {
+                            let facgus = (self.hacc / hs) * (err * err / self.erracc).powf(0.25) / self.safety;
+                            let facgus = facgus.min(fac1).max(fac2);
+                            fac = fac.max(facgus);
+                            hnew = hs / fac;
+                        }
+                        self.hacc = hs;
+                        self.erracc = err.max(1e-2);
+                    }
+                    if cause != RejectCause::None {
+                        hnew = hnew.min(hs);
+                    }
+                    // Clipping must not shrink the proposal (see Dopri5).
+                    if clipped && hnew >= hs {
+                        hnew = hnew.max(h);
+                    }
+                    self.h = hnew.min(self.max_step);
+                }
+                self.cont = [
+                    k1 * H21 + k2 * H22 + k3 * H23 + k4 * H24 + k5 * H25,
+                    k1 * H31 + k2 * H32 + k3 * H33 + k4 * H34 + k5 * H35,
+                ];
+                self.t_prev = t;
+                self.y_prev = y;
+                self.t = t_new;
+                self.y = y1;
+                self.h_used = hs;
+                self.n_acc = self.n_acc.saturating_add(1);
+                self.stats.accepted += 1;
+                return Ok(());
+            }
+
+            // Reject.
+            self.stats.rejected += 1;
+            rejects += 1;
+            cause = RejectCause::Error;
+            if rejects >= self.max_rejections {
+                return Err(StepError::TooManyRejections { t });
+            }
+            h = hs / fac;
+        }
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+
+    fn y(&self) -> &SVector<f64, N> {
+        &self.y
+    }
+
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+
+    /// rodas.f CONTRO: y(s) = (1-s) y0 + s (y1 + (1-s) (c2 + s c3)), s = (t - t_prev)/h.
+    fn dense(&self, t: f64) -> SVector<f64, N> {
+        if t == self.t || self.h_used == 0.0 {
+            return self.y;
+        }
+        if t == self.t_prev {
+            return self.y_prev;
+        }
+        let s = (t - self.t_prev) / self.h_used;
+        let s1 = 1.0 - s;
+        self.y_prev * s1 + (self.y + (self.cont[0] + self.cont[1] * s) * s1) * s
+    }
+
+    fn set_tolerances(&mut self, tol: Tolerances<N>) {
+        self.tol = tol;
+    }
+
+    fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    fn step_hint(&self) -> f64 {
+        self.h
+    }
+
+    fn set_step_hint(&mut self, h: f64) {
+        self.h = if h > 0.0 && h.is_finite() { h } else { 0.0 };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::Dopri5;
+
+    /// Nonlinear oscillator y1' = r2 y2, y2' = -r2 y1, r2 = y1^2 + y2^2; y(0) = (0, 1):
+    /// y = (sin t, cos t).
+    struct NonLin;
+    impl OdeSystem<2> for NonLin {
+        fn rhs(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+            let r2 = y[0] * y[0] + y[1] * y[1];
+            SVector::<f64, 2>::new(r2 * y[1], -r2 * y[0])
+        }
+        fn jacobian(&self, _t: f64, y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+            let (a, b) = (y[0], y[1]);
+            let r2 = a * a + b * b;
+            (SMatrix::<f64, 2, 2>::new(2.0 * a * b, r2 + 2.0 * b * b, -r2 - 2.0 * a * a, -2.0 * a * b), SVector::zeros())
+        }
+    }
+
+    /// Damped rotation y' = A y, A = [[-0.1, 1], [-1, -0.1]], y(0) = (1, 0).
+    struct Rot;
+    impl OdeSystem<2> for Rot {
+        fn rhs(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+            SVector::<f64, 2>::new(-0.1 * y[0] + y[1], -y[0] - 0.1 * y[1])
+        }
+        fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+            (SMatrix::<f64, 2, 2>::new(-0.1, 1.0, -1.0, -0.1), SVector::zeros())
+        }
+    }
+
+    /// y' = -y^2, y(0) = 1: y = 1/(1+t).
+    struct Riccati;
+    impl OdeSystem<1> for Riccati {
+        fn rhs(&self, _t: f64, y: &SVector<f64, 1>) -> SVector<f64, 1> {
+            SVector::<f64, 1>::new(-y[0] * y[0])
+        }
+        fn jacobian(&self, _t: f64, y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
+            (SMatrix::<f64, 1, 1>::new(-2.0 * y[0]), SVector::zeros())
+        }
+    }
+
+    /// y' = cos(t) y, y(0) = 1: y = exp(sin t). Non-autonomous: exercises df/dt.
+    struct NonAuto;
+    impl OdeSystem<1> for NonAuto {
+        fn rhs(&self, t: f64, y: &SVector<f64, 1>) -> SVector<f64, 1> {
+            SVector::<f64, 1>::new(t.cos() * y[0])
+        }
+        fn jacobian(&self, t: f64, y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
+            (SMatrix::<f64, 1, 1>::new(t.cos()), SVector::<f64, 1>::new(-t.sin() * y[0]))
+        }
+    }
+
+    /// Stiff linear y' = A y, eigenvalues -1 (eigenvector (1,1)) and -2e5 (eigenvector (1,-1));
+    /// y(0) = (2, 0): y = e^-t (1,1) + e^(-2e5 t) (1,-1).
+    struct StiffLin;
+    const LA: f64 = 1.0;
+    const LB: f64 = 2e5;
+    impl OdeSystem<2> for StiffLin {
+        fn rhs(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+            self.jacobian(0.0, y).0 * y
+        }
+        fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+            let (p, q) = (-(LA + LB) / 2.0, (LB - LA) / 2.0);
+            (SMatrix::<f64, 2, 2>::new(p, q, q, p), SVector::zeros())
+        }
+    }
+    fn stiff_exact(t: f64) -> SVector<f64, 2> {
+        let (a, b) = ((-LA * t).exp(), (-LB * t).exp());
+        SVector::<f64, 2>::new(a + b, a - b)
+    }
+
+    /// Stiff non-autonomous y' = -1e4 (y - sin t) + cos t, y(0) = 1: y = sin t + e^(-1e4 t).
+    struct StiffForced;
+    impl OdeSystem<1> for StiffForced {
+        fn rhs(&self, t: f64, y: &SVector<f64, 1>) -> SVector<f64, 1> {
+            SVector::<f64, 1>::new(-1e4 * (y[0] - t.sin()) + t.cos())
+        }
+        fn jacobian(&self, t: f64, _y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
+            (SMatrix::<f64, 1, 1>::new(-1e4), SVector::<f64, 1>::new(1e4 * t.cos() - t.sin()))
+        }
+    }
+
+    struct NanRhs;
+    impl OdeSystem<2> for NanRhs {
+        fn rhs(&self, t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+            if t > 0.5 { SVector::<f64, 2>::new(f64::NAN, 0.0) } else { -y }
+        }
+        fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+            (-SMatrix::<f64, 2, 2>::identity(), SVector::zeros())
+        }
+    }
+
+    /// J = 1/(h gamma) I for every h: the iteration matrix is always singular.
+    struct SingularJac;
+    impl OdeSystem<1> for SingularJac {
+        fn rhs(&self, _t: f64, y: &SVector<f64, 1>) -> SVector<f64, 1> {
+            *y
+        }
+        fn jacobian(&self, _t: f64, _y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
+            (SMatrix::<f64, 1, 1>::new(1.0 / (0.1 * GAMMA)), SVector::zeros())
+        }
+    }
+
+    fn tol<const N: usize>(rtol: f64, atol: f64) -> Tolerances<N> {
+        Tolerances { rtol, atol: SVector::repeat(atol) }
+    }
+
+    fn fixed_run<const N: usize, S: OdeSystem<N>>(
+        sys: &S,
+        y0: SVector<f64, N>,
+        exact: &dyn Fn(f64) -> SVector<f64, N>,
+        t_end: f64,
+        n: usize,
+    ) -> (f64, f64) where
+        Const<N>: DimMin<Const<N>, Output = Const<N>>,
+    {
+        let mut r = Rodas4::<N>::new(tol(1e-6, 1e-6));
+        r.set_fixed_step(Some(t_end / n as f64));
+        r.reset(0.0, &y0, false);
+        let mut dense_err: f64 = 0.0;
+        let mut steps = 0;
+        while r.t() < t_end {
+            r.step(sys, t_end).unwrap();
+            steps += 1;
+            let tm = 0.5 * (r.t_prev() + r.t());
+            dense_err = dense_err.max((r.dense(tm) - exact(tm)).amax());
+        }
+        assert_eq!(steps, n);
+        ((r.y() - exact(t_end)).amax(), dense_err)
+    }
+
+    fn check_orders<const N: usize, S: OdeSystem<N>>(
+        name: &str,
+        sys: &S,
+        y0: SVector<f64, N>,
+        exact: &dyn Fn(f64) -> SVector<f64, N>,
+        t_end: f64,
+        n0: usize,
+    ) where
+        Const<N>: DimMin<Const<N>, Output = Const<N>>,
+    {
+        let errs: Vec<(f64, f64)> = [1, 2, 4, 8].iter().map(|k| fixed_run(sys, y0, exact, t_end, n0 * k)).collect();
+        let po: Vec<f64> = errs.windows(2).map(|w| (w[0].0 / w[1].0).log2()).collect();
+        let pd: Vec<f64> = errs.windows(2).map(|w| (w[0].1 / w[1].1).log2()).collect();
+        println!("rodas4 {name}: errors {errs:?}, orders {po:?}, dense orders {pd:?}");
+        for p in &po {
+            assert!(*p >= 3.7 && *p <= 5.0, "{name}: order {p}");
+        }
+        for p in &pd {
+            assert!(*p >= 2.7, "{name}: dense order {p}");
+        }
+    }
+
+    #[test]
+    fn convergence_order() {
+        let rot = |t: f64| (-0.1 * t).exp() * SVector::<f64, 2>::new(t.cos(), -t.sin());
+        check_orders("rotation", &Rot, SVector::<f64, 2>::new(1.0, 0.0), &rot, 5.0, 40);
+        check_orders("y'=-y^2", &Riccati, SVector::<f64, 1>::new(1.0), &|t| SVector::<f64, 1>::new(1.0 / (1.0 + t)), 3.0, 40);
+        check_orders("cos(t)y", &NonAuto, SVector::<f64, 1>::new(1.0), &|t| SVector::<f64, 1>::new(t.sin().exp()), 5.0, 80);
+    }
+
+    #[test]
+    fn adaptive_accuracy() {
+        let run = |rtol: f64, atol: f64| {
+            let mut r = Rodas4::<2>::new(tol(rtol, atol));
+            r.reset(0.0, &SVector::<f64, 2>::new(0.0, 1.0), false);
+            while r.t() < 10.0 {
+                r.step(&NonLin, 10.0).unwrap();
+            }
+            assert_eq!(r.t(), 10.0);
+            let ex = SVector::<f64, 2>::new(10f64.sin(), 10f64.cos());
+            ((r.y() - ex).norm() / ex.norm(), r.stats().accepted)
+        };
+        let (e6, n6) = run(1e-6, 1e-8);
+        let (e8, n8) = run(1e-8, 1e-10);
+        let (e10, n10) = run(1e-10, 1e-12);
+        println!("rodas4 adaptive: rtol 1e-6: {e6:e} ({n6} steps), 1e-8: {e8:e} ({n8}), 1e-10: {e10:e} ({n10})");
+        assert!(e8 < 1e-6);
+        assert!(e10 < e8 && e8 < e6);
+
+        let mut r = Rodas4::<1>::new(tol(1e-8, 1e-10));
+        r.reset(0.0, &SVector::<f64, 1>::new(1.0), false);
+        while r.t() < 10.0 {
+            r.step(&NonAuto, 10.0).unwrap();
+        }
+        let ex = 10f64.sin().exp();
+        let rel = (r.y()[0] - ex).abs() / ex;
+        println!("rodas4 cos(t)y adaptive rel err {rel:e}, {} steps", r.stats().accepted);
+        assert!(rel < 1e-6);
+    }
+
+    #[test]
+    fn stiff_linear() {
+        let mut r = Rodas4::<2>::new(tol(1e-7, 1e-9));
+        r.reset(0.0, &SVector::<f64, 2>::new(2.0, 0.0), false);
+        let mut max_err: f64 = 0.0;
+        while r.t() < 1.0 {
+            r.step(&StiffLin, 1.0).unwrap();
+            max_err = max_err.max((r.y() - stiff_exact(r.t())).amax());
+        }
+        let s = r.stats();
+        let end_err = (r.y() - stiff_exact(1.0)).amax();
+        println!("rodas4 stiff linear: {s:?}, max err {max_err:e}, end err {end_err:e}");
+        assert!(s.accepted + s.rejected < 200, "{s:?}");
+        assert!(max_err < 1e-6);
+
+        // Dopri5 needs tens of thousands of steps (stability bound h < ~3.3/2e5).
+        let mut d = Dopri5::<2>::new(tol(1e-7, 1e-9));
+        d.reset(0.0, &SVector::<f64, 2>::new(2.0, 0.0), false);
+        while d.t() < 1.0 {
+            d.step(&StiffLin, 1.0).unwrap();
+        }
+        println!("dopri5 on the same problem: {:?}", d.stats());
+        assert!(d.stats().accepted > 50 * s.accepted);
+    }
+
+    #[test]
+    fn stiff_non_autonomous() {
+        let mut r = Rodas4::<1>::new(tol(1e-7, 1e-9));
+        r.reset(0.0, &SVector::<f64, 1>::new(1.0), false);
+        let mut max_err: f64 = 0.0;
+        while r.t() < 3.0 {
+            r.step(&StiffForced, 3.0).unwrap();
+            let t = r.t();
+            max_err = max_err.max((r.y()[0] - t.sin() - (-1e4 * t).exp()).abs());
+        }
+        println!("rodas4 stiff forced: {:?}, max err {max_err:e}", r.stats());
+        assert!(max_err < 1e-6);
+        // Prothero-Robinson type problems show order reduction (HW II, VI.4 / IV.15), so
+        // the step count is larger than for the stiff linear problem, but still far below what
+        // an explicit method needs (stability bound h < ~3.3e-4).
+        assert!(r.stats().accepted < 600);
+        let mut d = Dopri5::<1>::new(tol(1e-7, 1e-9));
+        d.reset(0.0, &SVector::<f64, 1>::new(1.0), false);
+        while d.t() < 3.0 {
+            d.step(&StiffForced, 3.0).unwrap();
+        }
+        println!("dopri5 on the same problem: {:?}", d.stats());
+        assert!(d.stats().accepted > 10 * r.stats().accepted);
+    }
+
+    #[test]
+    fn clipping_lands_exactly() {
+        let mut r = Rodas4::<2>::new(tol(1e-8, 1e-10));
+        r.reset(0.0, &SVector::<f64, 2>::new(0.0, 1.0), false);
+        r.step(&NonLin, 1.0).unwrap();
+        r.step(&NonLin, 1.0).unwrap();
+        let t0 = r.t();
+        let h_before = r.step_hint();
+        assert!(h_before > 0.002);
+        for k in 1..=100 {
+            let tk = t0 + 0.001 * k as f64;
+            r.step(&NonLin, tk).unwrap();
+            assert_eq!(r.t(), tk);
+            assert!(r.step_hint() >= h_before * 0.999, "{} < {}", r.step_hint(), h_before);
+        }
+        let t = r.t();
+        assert!((r.y() - SVector::<f64, 2>::new(t.sin(), t.cos())).amax() < 1e-7);
+    }
+
+    #[test]
+    fn dense_exact_at_ends() {
+        let mut r = Rodas4::<2>::new(tol(1e-6, 1e-8));
+        r.reset(0.0, &SVector::<f64, 2>::new(0.0, 1.0), false);
+        assert_eq!(r.dense(0.0), SVector::<f64, 2>::new(0.0, 1.0));
+        for _ in 0..5 {
+            let y_before = *r.y();
+            r.step(&NonLin, 3.0).unwrap();
+            assert_eq!(r.dense(r.t_prev()), y_before);
+            assert_eq!(r.dense(r.t()), *r.y());
+            let h = r.t() - r.t_prev();
+            // |y'| = 1 on the exact solution.
+            assert!((r.dense(r.t() - 1e-9 * h) - r.y()).amax() < 1.1e-9 * h + 1e-15);
+            assert!((r.dense(r.t_prev() + 1e-9 * h) - y_before).amax() < 1.1e-9 * h + 1e-15);
+        }
+    }
+
+    #[test]
+    fn nan_gives_error_and_keeps_state() {
+        let mut r = Rodas4::<2>::new(tol(1e-6, 1e-8));
+        r.reset(0.0, &SVector::<f64, 2>::new(1.0, 2.0), false);
+        let mut res = Ok(());
+        for _ in 0..1000 {
+            let before = r;
+            res = r.step(&NanRhs, 2.0);
+            if res.is_err() {
+                assert_eq!(r.t(), before.t());
+                assert_eq!(r.y(), before.y());
+                assert_eq!(r.t_prev(), before.t_prev());
+                break;
+            }
+        }
+        assert!(matches!(res, Err(StepError::NonFinite { .. })), "{res:?}");
+        assert!(r.t() <= 0.5 && r.t() > 0.4, "t = {}", r.t());
+        assert!(r.y().iter().all(|x| x.is_finite()));
+    }
+
+    #[test]
+    fn singular_matrix_is_bounded() {
+        // Singular only for h = 0.1: halving the step gets past it.
+        let mut r = Rodas4::<1>::new(tol(1e-3, 1e-3));
+        r.set_step_hint(0.1);
+        r.reset(0.0, &SVector::<f64, 1>::new(1.0), true);
+        r.step(&SingularJac, 1.0).unwrap();
+        assert!(r.stats().rejected >= 1);
+        assert!(r.t() > 0.0 && r.t() <= 0.05);
+        // In fixed-step mode it is an error, state unchanged.
+        let mut r = Rodas4::<1>::new(tol(1e-3, 1e-3));
+        r.set_fixed_step(Some(0.1));
+        r.reset(0.0, &SVector::<f64, 1>::new(1.0), false);
+        assert_eq!(r.step(&SingularJac, 1.0), Err(StepError::SingularMatrix { t: 0.0 }));
+        assert_eq!(r.t(), 0.0);
+        assert_eq!(r.y()[0], 1.0);
+    }
+
+    #[test]
+    fn too_many_rejections() {
+        let mut r = Rodas4::<2>::new(tol(1e-12, 1e-14));
+        r.set_max_rejections(2);
+        r.set_step_hint(10.0);
+        r.reset(0.0, &SVector::<f64, 2>::new(0.0, 1.0), true);
+        assert_eq!(r.step(&NonLin, 100.0), Err(StepError::TooManyRejections { t: 0.0 }));
+        assert_eq!(r.t(), 0.0);
+    }
+
+    #[test]
+    fn copy_reproduces_bit_for_bit() {
+        let mut a = Rodas4::<2>::new(tol(1e-7, 1e-9));
+        a.reset(0.0, &SVector::<f64, 2>::new(0.0, 1.0), false);
+        for _ in 0..7 {
+            a.step(&NonLin, 10.0).unwrap();
+        }
+        let mut b = a;
+        for _ in 0..20 {
+            a.step(&NonLin, 10.0).unwrap();
+            b.step(&NonLin, 10.0).unwrap();
+            assert_eq!(a.t().to_bits(), b.t().to_bits());
+            assert_eq!(a.y(), b.y());
+            assert_eq!(a.dense(0.5 * (a.t() + a.t_prev())), b.dense(0.5 * (b.t() + b.t_prev())));
+        }
+        let h = a.step_hint();
+        a.reset(a.t(), &a.y().clone(), true);
+        assert_eq!(a.step_hint(), h);
+        a.reset(a.t(), &a.y().clone(), false);
+        assert_eq!(a.step_hint(), 0.0);
+    }
+}

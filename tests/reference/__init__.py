@@ -1,0 +1,5 @@
+"""Independent Python reference of the hydraulic actuator model (shared/MODEL.md).
+
+``model`` holds the model, ``scenarios`` the scenario definitions shared with the FMU tests,
+``generate`` regenerates the committed traces in ``traces/``.
+"""
