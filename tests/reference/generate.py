@@ -34,6 +34,17 @@ def write_csv(path: Path, data: dict) -> None:
                              for c in cols) + "\n")
 
 
+def write_overrides(path: Path) -> None:
+    """One line per scenario, `name key=value ...`, for readers without a Python (the Rust model
+    test tests/model_traces.rs); the inputs of each row are in the CSV itself."""
+    def fmt(v):
+        return ("1" if v else "0") if isinstance(v, bool) else repr(v)
+    with open(path, "w", newline="\n") as f:
+        for scn in scenarios.SCENARIOS:
+            f.write(" ".join([scn.name, f"step={scn.step!r}"]
+                             + [f"{k}={fmt(v)}" for k, v in sorted(scn.overrides.items())]) + "\n")
+
+
 def main(names: list[str]) -> int:
     TRACE_DIR.mkdir(exist_ok=True)
     todo = [scenarios.get(n) for n in names] if names else scenarios.SCENARIOS
@@ -47,6 +58,7 @@ def main(names: list[str]) -> int:
             kinds[kind] = kinds.get(kind, 0) + 1
         print(f"{scn.name:22s} {len(data['time']):5d} rows  {time.perf_counter() - t0:6.2f} s  "
               f"events {kinds}", flush=True)
+    write_overrides(TRACE_DIR / "overrides.txt")
     print(f"total {time.perf_counter() - t_all:.1f} s")
     return 0
 

@@ -33,8 +33,9 @@ for law 4), evaluated at v = 0.  The static limit is F0 for laws 1-4 and 0 for l
   event: x := +-stroke/2, v := 0 (inelastic impact) and the piston is then in mode 0 "at the
   stop"; it leaves the stop only when F_net points away from it with |F_net| > limit.  While at
   a stop the outputs follow the stuck convention (a = 0, F_e = F_net, F_s = 0).
-* Zeno guard: more than ``ZENO_MAX`` events closer than ``ZENO_DT`` to each other -> the piston is
-  held stuck until the end of the current ``advance`` call.
+* Zeno guard: more than ``ZENO_MAX`` successive events closer than ``ZENO_DT`` to each other ->
+  the piston is held stuck (v = 0) up to the next communication point, where the mode is
+  decided again.
 
 Events are located by scipy's ``solve_ivp`` event machinery (brentq on the dense output,
 xtol = 4 eps, i.e. < 1e-15 s); the integrator is restarted after each event.  Incompressible:
@@ -317,7 +318,6 @@ class Simulator:
         self.half = 0.5 * p.stroke
         self.stop = 0          # +1 / -1: resting at that end stop
         self.mode = _sgn(p.v0)
-        self.forced_stuck = False
         self.record = record
         self.segments: list[Segment] = []
         self.events: list[tuple[float, str, int]] = []   # (time, kind, new mode)
@@ -334,7 +334,7 @@ class Simulator:
     def decide(self, u):
         """Stuck piston: break away if |F_net| > limit (not into the stop it rests on).
         A sliding piston keeps its mode."""
-        if self.mode != 0 or self.forced_stuck:
+        if self.mode != 0:
             return
         Fn = f_net(self.p, self.y, u)
         if abs(Fn) > self.lim:
@@ -450,28 +450,27 @@ class Simulator:
                 n_fast = 0
             last_event_t = t1
             if n_fast > ZENO_MAX:
+                # Zeno guard: hold the piston stuck up to the next communication point
+                # (the next sample time, else t_end), then decide again
                 self.y[1] = 0.0
                 self.mode = 0
-                self.forced_stuck = True
                 self.events.append((t1, "zeno", 0))
-                # held stuck until t_end
-                if p.compressible:
-                    # pressures keep evolving with v = 0; no breakaway events
-                    rhs0 = _make_rhs(p, 0, u)
-                    sol0 = solve_ivp(rhs0, (t1, t_end), self.y, method="Radau",
+                t_hold = samples[i_s] if i_s < len(samples) else t_end
+                if p.compressible and t_hold > t1:
+                    sol0 = solve_ivp(_make_rhs(p, 0, u), (t1, t_hold), self.y, method="Radau",
                                      rtol=RTOL_COMPRESSIBLE,
                                      atol=np.array([1e-15, 1e-15, 1e-7, 1e-7]), dense_output=True)
-                    while i_s < len(samples):
-                        out.append((sol0.sol(samples[i_s]), 0))
-                        i_s += 1
-                    self.y = sol0.y[:, -1].copy()
+                    y_hold = sol0.y[:, -1].copy()
                 else:
-                    while i_s < len(samples):
-                        out.append((self.y.copy(), 0))
-                        i_s += 1
-                self.t = t_end
-                self.forced_stuck = False
-                break
+                    y_hold = self.y.copy()
+                while i_s < len(samples) and samples[i_s] <= t_hold:
+                    out.append((y_hold.copy(), 0))
+                    i_s += 1
+                self.t, self.y = t_hold, y_hold
+                self.y[1] = 0.0
+                n_fast = 0
+                self.decide(u)
+                continue
 
             if kind == "v0":
                 self.y[1] = 0.0
