@@ -6,9 +6,11 @@
 //! * A change of inputs (or parameters) re-decides the mode at once, at the current time, before
 //!   anything is integrated: a stuck piston whose |F_net| now exceeds the static limit breaks away
 //!   here; a sliding piston keeps its mode.
-//! * Every [`Actuator::advance`] call restarts the integrator at its start time with the step size
-//!   it proposed last. The whole simulation state is therefore [`Snapshot`]: restoring one and
-//!   advancing reproduces the original run bit for bit.
+//! * Every [`Actuator::advance`] call restarts the integrator at its start time (the explicit one
+//!   with the step size it proposed last, the implicit one with an automatic first step, which
+//!   follows the pressure transient of a held input's jump), and so does every event. The whole
+//!   simulation state is therefore [`Snapshot`]: restoring one and advancing reproduces the
+//!   original run bit for bit.
 //! * Nothing here allocates after construction.
 
 use nalgebra::{SMatrix, SVector};
@@ -212,6 +214,8 @@ pub struct Actuator {
     last_event_t: f64,
     counters: Counters,
     log: EventLog,
+    /// The integrator must restart at the next step (its state is not ours, or the RHS changed).
+    restart: bool,
     /// Bound on integrator steps per `advance` call.
     pub max_steps: u64,
 }
@@ -306,7 +310,7 @@ fn step_mode<I: Integrator<N>, const N: usize>(
 ) -> Result<Outcome, StepError> {
     let sys = ModeSystem { p, d, u, base: st };
     if restart {
-        integ.reset(t, &pack::<N>(&st), true);
+        integ.reset(t, &pack::<N>(&st), N == 2);
     }
     let stuck = d.mode == 0;
     let fix = |mut s: State| {
@@ -369,6 +373,7 @@ impl Actuator {
             last_event_t: f64::NEG_INFINITY,
             counters: Counters::default(),
             log: EventLog::default(),
+            restart: true,
             max_steps: DEFAULT_MAX_STEPS,
         };
         a.init_state();
@@ -414,12 +419,14 @@ impl Actuator {
         self.p = p;
         self.dopri.set_tolerances(Self::tol2(&p));
         self.rodas.set_tolerances(Self::tol4(&p));
+        self.restart = true;
         self.settle();
         Ok(())
     }
 
     /// Re-initialise the state from the parameters' initial values at the current time.
     pub fn reinit_state(&mut self) {
+        self.restart = true;
         self.init_state();
     }
 
@@ -441,6 +448,7 @@ impl Actuator {
         let track = InputTrack { t0: self.t, u, du };
         if track.at(self.t) != self.inputs.at(self.t) || du != self.inputs.du {
             self.inputs = track;
+            self.restart = true;
             self.zeno_hold = false;
             self.settle();
         }
@@ -471,6 +479,7 @@ impl Actuator {
             x: self.st.x,
         });
         self.counters.events += 1;
+        self.restart = true;
         self.disc = nd;
     }
 
@@ -487,16 +496,20 @@ impl Actuator {
             self.zeno_streak = 0;
         }
         self.settle();
-        let mut restart = true;
+        // Restart at every call: the integrator's memory is then fully described by its step hint.
+        self.restart = true;
         while self.t < t_end {
             if self.disc.mode == 0 && !self.p.compressible && (self.inputs.is_constant() || self.zeno_hold) {
                 // Nothing can move and no event can occur: x frozen, v = a = 0.
                 self.t = t_end;
+                self.restart = true;
                 break;
             }
             if rep.steps >= self.max_steps {
+                self.restart = true;
                 return Err(ModelError::StepLimit { t: self.t, steps: rep.steps });
             }
+            let restart = self.restart;
             rep.steps += 1;
             let outcome = if self.p.compressible {
                 let before = self.rodas.stats();
@@ -511,18 +524,21 @@ impl Actuator {
                 self.count(before, after);
                 r
             }
-            .map_err(|error| ModelError::Solver { t: self.t, error })?;
+            .map_err(|error| {
+                self.restart = true;
+                ModelError::Solver { t: self.t, error }
+            })?;
+            self.restart = false;
             match outcome {
                 Outcome::Reached(t1, s1) => {
                     self.t = t1;
                     self.st = s1;
-                    restart = false;
                 }
                 Outcome::Event(te, s, kind) => {
                     self.t = te;
                     self.st = s;
                     self.handle(kind);
-                    restart = true;
+                    self.restart = true;
                 }
             }
         }

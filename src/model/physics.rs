@@ -120,7 +120,7 @@ impl EventKind {
 /// differential dp. |v| is taken as s*v, which is smooth across v = 0 so that the velocity zero
 /// crossing can be located; it equals |v| wherever the mode is consistent.
 /// Returns the components and d(F_e + F_s)/dv.
-#[inline]
+#[inline(always)]
 pub fn sliding_friction(p: &Resolved, s: f64, v: f64, dp: f64) -> (Friction, f64) {
     let f_p = p.gamma_eff * p.a_p * dp;
     let w = s * v;
@@ -179,7 +179,7 @@ pub fn volumes(p: &Resolved, x: f64) -> (f64, f64) {
 
 /// Full evaluation: outputs and the time derivative of the state for the given mode.
 /// Stuck: v = a = 0 exactly, x frozen, F_e is the reaction F_net and F_s = 0.
-#[inline]
+#[inline(always)]
 pub fn evaluate(p: &Resolved, d: &Discrete, st: &State, u: &Inputs) -> (Outputs, State) {
     let dp = dp_of(p, st, u);
     let q_l = p.g_l * dp;
