@@ -719,3 +719,58 @@ impl Actuator {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A burst of events at one instant switches the Zeno guard on: the piston is held stuck, and
+    /// the next call re-decides the mode from rest.
+    #[test]
+    fn zeno_guard_holds_the_piston_after_an_event_burst() {
+        let p = Params { v0: 0.1, ..Params::default() };
+        let mut a = Actuator::new(p).unwrap();
+        a.set_inputs(Inputs { p_s: -6.9e4, ..Default::default() }, Inputs::default()).unwrap();
+        assert_eq!(a.disc.mode, 1);
+        // Velocity zero crossings at the same instant, each reversing (|F_net| > F0).
+        for _ in 0..ZENO_LIMIT {
+            a.handle(EventKind::VelocityZero);
+            assert!(!a.zeno_hold);
+            a.disc.mode = 1;
+        }
+        a.handle(EventKind::VelocityZero);
+        assert!(a.zeno_hold);
+        assert_eq!((a.disc.mode, a.st.v), (0, 0.0));
+        assert_eq!(a.events().events().last().unwrap().cause, EventCause::Zeno);
+        // While held, the outputs show a stuck piston; the next call lets it go again.
+        assert_eq!(a.outputs().v, 0.0);
+        a.advance(0.01).unwrap();
+        assert!(!a.zeno_hold);
+        assert_eq!(a.disc.mode, -1);
+        assert!(a.st.v < 0.0);
+    }
+
+    /// Constant force, no friction, no port resistance: x = 0.5*(F/M)*t^2 reaches the stop at
+    /// t = sqrt(stroke*M/F) (half stroke from mid-stroke); the event is located to < 1e-9 s.
+    #[test]
+    fn end_stop_time_is_located_exactly() {
+        let p = Params {
+            friction_model: 5,
+            gamma: 0.0,
+            r1: 0.0,
+            r2: 0.0,
+            g_l: 0.0,
+            end_stops: true,
+            stroke: 0.2,
+            ..Params::default()
+        };
+        let mut a = Actuator::new(p).unwrap();
+        let f_ext = 7.7;
+        a.set_inputs(Inputs { f_ext, ..Default::default() }, Inputs::default()).unwrap();
+        a.advance(10.0).unwrap();
+        let e = *a.events().events().iter().find(|e| e.cause == EventCause::EndStop).unwrap();
+        let t_hit = (p.stroke * p.m / f_ext).sqrt();
+        assert!((e.t - t_hit).abs() < 1e-9, "stop at {} vs {t_hit}", e.t);
+        assert_eq!((a.st.x, a.st.v, a.disc.mode, a.disc.stop), (0.1, 0.0, 0, 1));
+    }
+}
