@@ -5,3 +5,7 @@
 
 pub mod model;
 pub mod solver;
+
+pub mod fmi;
+pub mod model_description;
+pub mod variables;

@@ -1,0 +1,814 @@
+//! The FMI 2.0 Co-Simulation C API (all 34 common + CS functions, plus Model Exchange stubs that
+//! return fmi2Error). Every exported function:
+//! * checks its pointers, then the instance's state against the CS state table ([`allowed`]);
+//! * runs its body (which returns `FmiResult`) inside `catch_unwind`: a panic becomes fmi2Fatal and
+//!   marks the instance fatal;
+//! * converts the result to `fmi2Status` here, logging errors (logStatusError) and warnings.
+//!
+//! No global mutable state: each fmi2Component is an independent `Box<Instance>`.
+
+#![allow(non_snake_case)]
+#![allow(clippy::missing_safety_doc)]
+
+pub mod error;
+pub mod instance;
+pub mod serialize;
+
+#[cfg(test)]
+mod tests;
+
+use std::ffi::{c_char, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use fmi_sys::fmi2 as sys;
+use sys::{
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2FMUstate, fmi2Integer, fmi2Real,
+    fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
+};
+
+use crate::model_description;
+
+pub use error::{FmiError, FmiResult};
+pub use instance::{allowed, Family, Instance, LogCat, Logger, Phase, SavedState, Status, STATE_MAGIC};
+
+const OK: fmi2Status = sys::fmi2Status_fmi2OK;
+const WARNING: fmi2Status = sys::fmi2Status_fmi2Warning;
+const DISCARD: fmi2Status = sys::fmi2Status_fmi2Discard;
+const ERROR: fmi2Status = sys::fmi2Status_fmi2Error;
+const FATAL: fmi2Status = sys::fmi2Status_fmi2Fatal;
+
+fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic".to_string()
+    }
+}
+
+/// The instance behind `c`, if it is non-null and alive.
+unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
+    let p = c as *mut Instance;
+    if p.is_null() {
+        return None;
+    }
+    let i = &mut *p;
+    i.is_valid().then_some(i)
+}
+
+impl Instance {
+    /// Record a failure: log it, move to the state the standard prescribes, return its status.
+    pub fn fail(&mut self, func: &str, e: &FmiError) -> fmi2Status {
+        let status = if e.is_discard() { DISCARD } else { ERROR };
+        self.log.log(status, LogCat::StatusError, &format!("{func}: {e}"));
+        match e {
+            FmiError::StepFailed { .. } => self.s.phase = Phase::StepFailed,
+            FmiError::StatusUnavailable(_) => {}
+            _ => {
+                if self.s.phase != Phase::Fatal {
+                    self.s.phase = Phase::Error;
+                }
+            }
+        }
+        status
+    }
+}
+
+/// Run `body` on the instance `c` if `func` is allowed in its state; convert the outcome.
+pub(crate) unsafe fn guarded(
+    c: fmi2Component,
+    func: &'static str,
+    mask: u16,
+    args: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance) -> FmiResult<Status>,
+) -> fmi2Status {
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        let inst = instance(c)?;
+        if inst.s.phase == Phase::Fatal {
+            return Some(FATAL);
+        }
+        if inst.log.is_on(LogCat::All) {
+            inst.log.log(OK, LogCat::All, &format!("{func}({})", args()));
+        }
+        if let Err(e) = inst.check(func, mask) {
+            return Some(inst.fail(func, &e));
+        }
+        Some(match body(inst) {
+            Ok(Status::Ok) => OK,
+            Ok(Status::Warning) => WARNING,
+            Err(e) => inst.fail(func, &e),
+        })
+    }));
+    match r {
+        Ok(Some(s)) => s,
+        Ok(None) => ERROR, // NULL or freed instance: nobody to log to
+        Err(p) => {
+            if let Some(inst) = instance(c) {
+                inst.s.phase = Phase::Fatal;
+                inst.log.log(FATAL, LogCat::StatusError, &format!("{func}: internal error (panic): {}", panic_text(&*p)));
+            }
+            FATAL
+        }
+    }
+}
+
+/// A slice from a C array; NULL is allowed only for n = 0.
+unsafe fn slice<'a, T>(p: *const T, n: usize, func: &'static str, arg: &'static str) -> FmiResult<&'a [T]> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(FmiError::NullPointer { func, arg });
+    }
+    Ok(std::slice::from_raw_parts(p, n))
+}
+
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, func: &'static str, arg: &'static str) -> FmiResult<&'a mut [T]> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(FmiError::NullPointer { func, arg });
+    }
+    Ok(std::slice::from_raw_parts_mut(p, n))
+}
+
+fn vr_text(v: &[u32]) -> String {
+    format!("{v:?}")
+}
+
+// ================================================================================================
+// Inquire platform and version, logging
+// ================================================================================================
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    sys::fmi2TypesPlatform.as_ptr() as *const c_char
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetVersion() -> *const c_char {
+    sys::fmi2Version.as_ptr() as *const c_char
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    const F: &str = "fmi2SetDebugLogging";
+    guarded(c, F, allowed::SET_DEBUG_LOGGING, || format!("loggingOn = {loggingOn}, nCategories = {nCategories}"), |i| {
+        let ptrs = slice(categories, nCategories, F, "categories")?;
+        let mut names = Vec::with_capacity(ptrs.len());
+        for &p in ptrs {
+            if p.is_null() {
+                return Err(FmiError::NullPointer { func: F, arg: "categories[i]" });
+            }
+            names.push(CStr::from_ptr(p).to_str().map_err(|_| FmiError::BadArgument("category is not UTF-8".into()))?);
+        }
+        i.set_debug_logging(loggingOn != 0, &names)
+    })
+}
+
+// ================================================================================================
+// Creation and destruction
+// ================================================================================================
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    _fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let r = catch_unwind(AssertUnwindSafe(|| -> fmi2Component {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        let f = *functions;
+        if f.logger.is_none() {
+            return std::ptr::null_mut();
+        }
+        let on = loggingOn != 0;
+        let name = if instanceName.is_null() { None } else { Some(CStr::from_ptr(instanceName).to_owned()) };
+        let log = Logger::new(f.logger, f.componentEnvironment, name.clone().unwrap_or_else(|| c"?".to_owned()), on);
+        let fail = |msg: String| -> fmi2Component {
+            log.log(ERROR, LogCat::StatusError, &format!("fmi2Instantiate: {msg}"));
+            std::ptr::null_mut()
+        };
+        match &name {
+            None => return fail("instanceName is NULL".into()),
+            Some(n) if n.is_empty() => return fail("instanceName is empty".into()),
+            _ => {}
+        }
+        if fmuType != sys::fmi2Type_fmi2CoSimulation {
+            return fail(format!(
+                "fmuType {fmuType} is not supported: this FMU provides Co-Simulation (fmi2CoSimulation = 1) only"
+            ));
+        }
+        if fmuGUID.is_null() {
+            return fail("fmuGUID is NULL".into());
+        }
+        let guid = CStr::from_ptr(fmuGUID).to_string_lossy();
+        let expected = model_description::guid();
+        if guid != expected {
+            return fail(format!("GUID {guid} does not match this FMU's GUID {expected}"));
+        }
+        let inst = Box::new(Instance::new(log));
+        inst.log.log(OK, LogCat::All, "fmi2Instantiate: instance created");
+        Box::into_raw(inst) as fmi2Component
+    }));
+    r.unwrap_or(std::ptr::null_mut())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if let Some(i) = instance(c) {
+            i.log.log(OK, LogCat::All, "fmi2FreeInstance()");
+            i.invalidate();
+            drop(Box::from_raw(c as *mut Instance));
+        }
+    }));
+}
+
+// ================================================================================================
+// Initialization, termination, reset
+// ================================================================================================
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
+    startTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
+) -> fmi2Status {
+    guarded(
+        c,
+        "fmi2SetupExperiment",
+        allowed::SETUP_EXPERIMENT,
+        || format!("toleranceDefined = {toleranceDefined}, tolerance = {tolerance}, startTime = {startTime}, stopTimeDefined = {stopTimeDefined}, stopTime = {stopTime}"),
+        |i| {
+            i.setup_experiment(
+                (toleranceDefined != 0).then_some(tolerance),
+                startTime,
+                (stopTimeDefined != 0).then_some(stopTime),
+            )
+        },
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2EnterInitializationMode", allowed::ENTER_INITIALIZATION_MODE, String::new, |i| {
+        i.enter_initialization_mode()
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2ExitInitializationMode", allowed::EXIT_INITIALIZATION_MODE, String::new, |i| {
+        i.exit_initialization_mode()
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2Terminate", allowed::TERMINATE, String::new, |i| i.terminate())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2Reset", allowed::RESET, String::new, |i| i.reset())
+}
+
+// ================================================================================================
+// Getting and setting values
+// ================================================================================================
+
+unsafe fn get_impl<T>(
+    c: fmi2Component,
+    func: &'static str,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    fam: Family,
+    conv: impl Fn(f64) -> T,
+) -> fmi2Status {
+    guarded(
+        c,
+        func,
+        allowed::GET,
+        || format!("vr = {}", if vr.is_null() { "NULL".into() } else { vr_text(std::slice::from_raw_parts(vr, nvr)) }),
+        |i| {
+            let vrs = slice(vr, nvr, func, "vr")?;
+            let out = slice_mut(value, nvr, func, "value")?;
+            let vals = i.get_values(vrs, fam)?;
+            for (o, v) in out.iter_mut().zip(vals) {
+                *o = conv(v);
+            }
+            Ok(Status::Ok)
+        },
+    )
+}
+
+unsafe fn set_impl<T: Copy>(
+    c: fmi2Component,
+    func: &'static str,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+    fam: Family,
+    conv: impl Fn(T) -> f64,
+) -> fmi2Status {
+    guarded(
+        c,
+        func,
+        allowed::SET,
+        || {
+            if vr.is_null() || value.is_null() {
+                format!("nvr = {nvr}")
+            } else {
+                let v: Vec<f64> = std::slice::from_raw_parts(value, nvr).iter().map(|&x| conv(x)).collect();
+                format!("vr = {}, value = {v:?}", vr_text(std::slice::from_raw_parts(vr, nvr)))
+            }
+        },
+        |i| {
+            let vrs = slice(vr, nvr, func, "vr")?;
+            let vals: Vec<f64> = slice(value, nvr, func, "value")?.iter().map(|&x| conv(x)).collect();
+            i.set_values(vrs, &vals, fam)
+        },
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    get_impl(c, "fmi2GetReal", vr, nvr, value, Family::Real, |x| x)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    get_impl(c, "fmi2GetInteger", vr, nvr, value, Family::Integer, |x| x as fmi2Integer)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    get_impl(c, "fmi2GetBoolean", vr, nvr, value, Family::Boolean, |x| (x != 0.0) as fmi2Boolean)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    // There are no String variables: any VR is unknown or of another type.
+    get_impl(c, "fmi2GetString", vr, nvr, value, Family::String, |_| std::ptr::null())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    set_impl(c, "fmi2SetReal", vr, nvr, value, Family::Real, |x| x)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    set_impl(c, "fmi2SetInteger", vr, nvr, value, Family::Integer, |x| x as f64)
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    set_impl(c, "fmi2SetBoolean", vr, nvr, value, Family::Boolean, |x| if x != 0 { 1.0 } else { 0.0 })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    set_impl(c, "fmi2SetString", vr, nvr, value, Family::String, |_| 0.0)
+}
+
+// ================================================================================================
+// FMU state
+// ================================================================================================
+
+unsafe fn saved_state<'a>(p: fmi2FMUstate, func: &'static str) -> FmiResult<&'a mut SavedState> {
+    if p.is_null() {
+        return Err(FmiError::NullPointer { func, arg: "FMUstate" });
+    }
+    let s = &mut *(p as *mut SavedState);
+    if s.magic != STATE_MAGIC {
+        return Err(FmiError::BadArgument(format!("{func}: FMUstate is not a live state of this FMU")));
+    }
+    Ok(s)
+}
+
+/// Store `st` in `*out`: overwrite a live state there, else allocate a new one.
+unsafe fn store_state(out: *mut fmi2FMUstate, st: SavedState) {
+    let cur = *out;
+    if !cur.is_null() && (*(cur as *mut SavedState)).magic == STATE_MAGIC {
+        *(cur as *mut SavedState) = st;
+    } else {
+        *out = Box::into_raw(Box::new(st)) as fmi2FMUstate;
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2GetFMUstate";
+    guarded(c, F, allowed::FMU_STATE, String::new, |i| {
+        if FMUstate.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "FMUstate" });
+        }
+        let st = i.save()?;
+        store_state(FMUstate, st);
+        Ok(Status::Ok)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2SetFMUstate";
+    guarded(c, F, allowed::FMU_STATE, String::new, |i| {
+        let st = *saved_state(FMUstate, F)?;
+        i.restore(&st)?;
+        i.log.log(OK, LogCat::All, &format!("{F}: restored, t = {} s, state {}", i.time(), i.s.phase.name()));
+        Ok(Status::Ok)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
+    guarded(c, F, allowed::FMU_STATE, String::new, |_| {
+        if FMUstate.is_null() || (*FMUstate).is_null() {
+            return Ok(Status::Ok);
+        }
+        let s = saved_state(*FMUstate, F)?;
+        s.magic = 0;
+        drop(Box::from_raw(s as *mut SavedState));
+        *FMUstate = std::ptr::null_mut();
+        Ok(Status::Ok)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
+    guarded(c, F, allowed::FMU_STATE, String::new, |_| {
+        let s = saved_state(FMUstate, F)?;
+        if size.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "size" });
+        }
+        *size = serialize::serialize(s).len();
+        Ok(Status::Ok)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    const F: &str = "fmi2SerializeFMUstate";
+    guarded(c, F, allowed::FMU_STATE, || format!("size = {size}"), |_| {
+        let s = saved_state(FMUstate, F)?;
+        let bytes = serialize::serialize(s);
+        if size < bytes.len() {
+            return Err(FmiError::BadArgument(format!(
+                "{F}: buffer of {size} bytes is too small, {} needed (fmi2SerializedFMUstateSize)",
+                bytes.len()
+            )));
+        }
+        let out = slice_mut(serializedState as *mut u8, bytes.len(), F, "serializedState")?;
+        out.copy_from_slice(&bytes);
+        Ok(Status::Ok)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
+    guarded(c, F, allowed::FMU_STATE, || format!("size = {size}"), |_| {
+        if FMUstate.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "FMUstate" });
+        }
+        if serializedState.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "serializedState" });
+        }
+        let bytes = std::slice::from_raw_parts(serializedState as *const u8, size);
+        let st = serialize::deserialize(bytes)?;
+        store_state(FMUstate, st);
+        Ok(Status::Ok)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _vUnknown_ref: *const fmi2ValueReference,
+    _nUnknown: usize,
+    _vKnown_ref: *const fmi2ValueReference,
+    _nKnown: usize,
+    _dvKnown: *const fmi2Real,
+    _dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    guarded(c, "fmi2GetDirectionalDerivative", allowed::DIRECTIONAL_DERIVATIVE, String::new, |_| {
+        Err(FmiError::Unsupported(
+            "directional derivatives are not provided (providesDirectionalDerivative = false)",
+        ))
+    })
+}
+
+// ================================================================================================
+// Co-Simulation
+// ================================================================================================
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2SetRealInputDerivatives";
+    guarded(c, F, allowed::SET_INPUT_DERIVATIVES, || format!("nvr = {nvr}"), |i| {
+        let vrs = slice(vr, nvr, F, "vr")?;
+        let orders = slice(order, nvr, F, "order")?;
+        let vals = slice(value, nvr, F, "value")?;
+        i.set_input_derivatives(vrs, orders, vals)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    const F: &str = "fmi2GetRealOutputDerivatives";
+    guarded(c, F, allowed::GET_OUTPUT_DERIVATIVES, || format!("nvr = {nvr}"), |i| {
+        let vrs = slice(vr, nvr, F, "vr")?;
+        let orders = slice(order, nvr, F, "order")?;
+        let out = slice_mut(value, nvr, F, "value")?;
+        let vals = i.get_output_derivatives(vrs, orders)?;
+        out.copy_from_slice(&vals);
+        Ok(Status::Ok)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    guarded(
+        c,
+        "fmi2DoStep",
+        allowed::DO_STEP,
+        || format!("currentCommunicationPoint = {currentCommunicationPoint}, communicationStepSize = {communicationStepSize}"),
+        |i| i.do_step(currentCommunicationPoint, communicationStepSize),
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2CancelStep", allowed::CANCEL_STEP, String::new, |_| {
+        Err(FmiError::Unsupported(
+            "asynchronous steps are not supported (canRunAsynchronuously = false): there is never a step in progress to cancel",
+        ))
+    })
+}
+
+fn status_kind_name(s: fmi2StatusKind) -> FmiResult<&'static str> {
+    Ok(match s {
+        sys::fmi2StatusKind_fmi2DoStepStatus => "fmi2DoStepStatus",
+        sys::fmi2StatusKind_fmi2PendingStatus => "fmi2PendingStatus",
+        sys::fmi2StatusKind_fmi2LastSuccessfulTime => "fmi2LastSuccessfulTime",
+        sys::fmi2StatusKind_fmi2Terminated => "fmi2Terminated",
+        _ => return Err(FmiError::BadArgument(format!("{s} is not an fmi2StatusKind"))),
+    })
+}
+
+fn unavailable(func: &str, kind: &str) -> FmiError {
+    FmiError::StatusUnavailable(format!("{func}: {kind} is not available from this function"))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    const F: &str = "fmi2GetStatus";
+    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |i| {
+        let kind = status_kind_name(s)?;
+        if value.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "value" });
+        }
+        match s {
+            sys::fmi2StatusKind_fmi2DoStepStatus => {
+                *value = i.s.last_step_status.to_fmi();
+                Ok(Status::Ok)
+            }
+            sys::fmi2StatusKind_fmi2PendingStatus => Err(FmiError::StatusUnavailable(format!(
+                "{F}: {kind}: no asynchronous step is pending (fmi2DoStep never returns fmi2Pending)"
+            ))),
+            _ => Err(unavailable(F, kind)),
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+    const F: &str = "fmi2GetRealStatus";
+    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |i| {
+        let kind = status_kind_name(s)?;
+        if value.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "value" });
+        }
+        if s == sys::fmi2StatusKind_fmi2LastSuccessfulTime {
+            *value = i.s.last_successful_time;
+            Ok(Status::Ok)
+        } else {
+            Err(unavailable(F, kind))
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+    const F: &str = "fmi2GetIntegerStatus";
+    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |_| {
+        let kind = status_kind_name(s)?;
+        if value.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "value" });
+        }
+        Err(unavailable(F, kind))
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+    const F: &str = "fmi2GetBooleanStatus";
+    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |_| {
+        let kind = status_kind_name(s)?;
+        if value.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "value" });
+        }
+        if s == sys::fmi2StatusKind_fmi2Terminated {
+            *value = 0; // the slave never asks to end the simulation
+            Ok(Status::Ok)
+        } else {
+            Err(unavailable(F, kind))
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+    const F: &str = "fmi2GetStringStatus";
+    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |_| {
+        let kind = status_kind_name(s)?;
+        if value.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "value" });
+        }
+        Err(unavailable(F, kind))
+    })
+}
+
+// ================================================================================================
+// Model Exchange stubs (this FMU declares CoSimulation only)
+// ================================================================================================
+
+const NO_ME: &str = "Model Exchange is not supported by this FMU (it declares CoSimulation only)";
+
+macro_rules! me_stub {
+    ($name:ident ( $($arg:ident : $ty:ty),* )) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
+            $(let _ = $arg;)*
+            guarded(c, stringify!($name), allowed::MODEL_EXCHANGE, String::new, |_| Err(FmiError::Unsupported(NO_ME)))
+        }
+    };
+}
+
+me_stub!(fmi2EnterEventMode());
+me_stub!(fmi2NewDiscreteStates(eventInfo: *mut fmi2EventInfo));
+me_stub!(fmi2EnterContinuousTimeMode());
+me_stub!(fmi2CompletedIntegratorStep(
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean
+));
+me_stub!(fmi2SetTime(time: fmi2Real));
+me_stub!(fmi2SetContinuousStates(x: *const fmi2Real, nx: usize));
+me_stub!(fmi2GetDerivatives(derivatives: *mut fmi2Real, nx: usize));
+me_stub!(fmi2GetEventIndicators(eventIndicators: *mut fmi2Real, ni: usize));
+me_stub!(fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize));
+me_stub!(fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize));
+
+// ================================================================================================
+// Compile-time check: every export has exactly the standard's function type (fmi2FunctionTypes.h).
+// ================================================================================================
+
+#[allow(dead_code)]
+mod signature_check {
+    use fmi_sys::fmi2::*;
+
+    const _: fmi2GetTypesPlatformTYPE = Some(super::fmi2GetTypesPlatform);
+    const _: fmi2GetVersionTYPE = Some(super::fmi2GetVersion);
+    const _: fmi2SetDebugLoggingTYPE = Some(super::fmi2SetDebugLogging);
+    const _: fmi2InstantiateTYPE = Some(super::fmi2Instantiate);
+    const _: fmi2FreeInstanceTYPE = Some(super::fmi2FreeInstance);
+    const _: fmi2SetupExperimentTYPE = Some(super::fmi2SetupExperiment);
+    const _: fmi2EnterInitializationModeTYPE = Some(super::fmi2EnterInitializationMode);
+    const _: fmi2ExitInitializationModeTYPE = Some(super::fmi2ExitInitializationMode);
+    const _: fmi2TerminateTYPE = Some(super::fmi2Terminate);
+    const _: fmi2ResetTYPE = Some(super::fmi2Reset);
+    const _: fmi2GetRealTYPE = Some(super::fmi2GetReal);
+    const _: fmi2GetIntegerTYPE = Some(super::fmi2GetInteger);
+    const _: fmi2GetBooleanTYPE = Some(super::fmi2GetBoolean);
+    const _: fmi2GetStringTYPE = Some(super::fmi2GetString);
+    const _: fmi2SetRealTYPE = Some(super::fmi2SetReal);
+    const _: fmi2SetIntegerTYPE = Some(super::fmi2SetInteger);
+    const _: fmi2SetBooleanTYPE = Some(super::fmi2SetBoolean);
+    const _: fmi2SetStringTYPE = Some(super::fmi2SetString);
+    const _: fmi2GetFMUstateTYPE = Some(super::fmi2GetFMUstate);
+    const _: fmi2SetFMUstateTYPE = Some(super::fmi2SetFMUstate);
+    const _: fmi2FreeFMUstateTYPE = Some(super::fmi2FreeFMUstate);
+    const _: fmi2SerializedFMUstateSizeTYPE = Some(super::fmi2SerializedFMUstateSize);
+    const _: fmi2SerializeFMUstateTYPE = Some(super::fmi2SerializeFMUstate);
+    const _: fmi2DeSerializeFMUstateTYPE = Some(super::fmi2DeSerializeFMUstate);
+    const _: fmi2GetDirectionalDerivativeTYPE = Some(super::fmi2GetDirectionalDerivative);
+    const _: fmi2SetRealInputDerivativesTYPE = Some(super::fmi2SetRealInputDerivatives);
+    const _: fmi2GetRealOutputDerivativesTYPE = Some(super::fmi2GetRealOutputDerivatives);
+    const _: fmi2DoStepTYPE = Some(super::fmi2DoStep);
+    const _: fmi2CancelStepTYPE = Some(super::fmi2CancelStep);
+    const _: fmi2GetStatusTYPE = Some(super::fmi2GetStatus);
+    const _: fmi2GetRealStatusTYPE = Some(super::fmi2GetRealStatus);
+    const _: fmi2GetIntegerStatusTYPE = Some(super::fmi2GetIntegerStatus);
+    const _: fmi2GetBooleanStatusTYPE = Some(super::fmi2GetBooleanStatus);
+    const _: fmi2GetStringStatusTYPE = Some(super::fmi2GetStringStatus);
+    // Model Exchange stubs
+    const _: fmi2EnterEventModeTYPE = Some(super::fmi2EnterEventMode);
+    const _: fmi2NewDiscreteStatesTYPE = Some(super::fmi2NewDiscreteStates);
+    const _: fmi2EnterContinuousTimeModeTYPE = Some(super::fmi2EnterContinuousTimeMode);
+    const _: fmi2CompletedIntegratorStepTYPE = Some(super::fmi2CompletedIntegratorStep);
+    const _: fmi2SetTimeTYPE = Some(super::fmi2SetTime);
+    const _: fmi2SetContinuousStatesTYPE = Some(super::fmi2SetContinuousStates);
+    const _: fmi2GetDerivativesTYPE = Some(super::fmi2GetDerivatives);
+    const _: fmi2GetEventIndicatorsTYPE = Some(super::fmi2GetEventIndicators);
+    const _: fmi2GetContinuousStatesTYPE = Some(super::fmi2GetContinuousStates);
+    const _: fmi2GetNominalsOfContinuousStatesTYPE = Some(super::fmi2GetNominalsOfContinuousStates);
+}

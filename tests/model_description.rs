@@ -1,0 +1,144 @@
+//! The committed modelDescription/modelDescription.xml is the generator's output, and it says
+//! exactly what the variable table says.
+
+use std::collections::BTreeMap;
+
+use hydraulic_actuator::model_description::{self as md, guid, model_description_xml};
+use hydraulic_actuator::variables::{VarType, VARIABLES};
+use quick_xml::events::Event;
+use quick_xml::{Reader, XmlVersion};
+
+fn committed() -> String {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/modelDescription.xml");
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{path}: {e}; run `cargo run --example write_model_description`"))
+}
+
+#[test]
+fn committed_file_is_up_to_date() {
+    assert!(
+        committed() == model_description_xml(&guid()),
+        "modelDescription/modelDescription.xml is stale: run `cargo run --example write_model_description`"
+    );
+}
+
+type Attrs = BTreeMap<String, String>;
+
+fn attrs(e: &quick_xml::events::BytesStart) -> Attrs {
+    e.attributes()
+        .map(|a| {
+            let a = a.unwrap();
+            (String::from_utf8_lossy(a.key.as_ref().as_ref()).into_owned(), a.normalized_value(XmlVersion::Implicit1_0).unwrap().into_owned())
+        })
+        .collect()
+}
+
+/// (ScalarVariable attributes, type element name, type element attributes) in document order,
+/// plus the root attributes and the ModelStructure unknowns (section, index, dependencies).
+#[allow(clippy::type_complexity)]
+fn parse(xml: &str) -> (Attrs, Vec<(Attrs, String, Attrs)>, Vec<(String, usize, Vec<usize>)>) {
+    let mut r = Reader::from_str(xml);
+    let mut root = Attrs::new();
+    let mut vars = Vec::new();
+    let mut unknowns = Vec::new();
+    let mut stack: Vec<String> = Vec::new();
+    let mut current: Option<Attrs> = None;
+    loop {
+        let ev = r.read_event().unwrap();
+        let (e, empty) = match &ev {
+            Event::Start(e) => (e.clone(), false),
+            Event::Empty(e) => (e.clone(), true),
+            Event::End(_) => {
+                stack.pop();
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        let name = String::from_utf8_lossy(e.name().as_ref().as_ref()).into_owned();
+        let a = attrs(&e);
+        match name.as_str() {
+            "fmiModelDescription" => root = a,
+            "ScalarVariable" => current = Some(a),
+            "Real" | "Integer" | "Boolean" | "Enumeration" | "String" if stack.last().map(String::as_str) == Some("ScalarVariable") => {
+                vars.push((current.take().unwrap(), name.clone(), a));
+            }
+            "Unknown" => {
+                let section = stack.last().unwrap().clone();
+                let index = a["index"].parse().unwrap();
+                let deps = a
+                    .get("dependencies")
+                    .map(|d| d.split_whitespace().map(|x| x.parse().unwrap()).collect())
+                    .unwrap_or_default();
+                unknowns.push((section, index, deps));
+            }
+            _ => {}
+        }
+        if !empty {
+            stack.push(name);
+        }
+    }
+    (root, vars, unknowns)
+}
+
+#[test]
+fn parsed_file_matches_the_table() {
+    let xml = committed();
+    let (root, vars, unknowns) = parse(&xml);
+    assert_eq!(root["fmiVersion"], "2.0");
+    assert_eq!(root["guid"], guid());
+    assert_eq!(vars.len(), VARIABLES.len());
+    for ((sv, ty, t), v) in vars.iter().zip(VARIABLES) {
+        assert_eq!(sv["name"], v.name);
+        assert_eq!(sv["valueReference"].parse::<u32>().unwrap(), v.vr, "{}", v.name);
+        assert_eq!(sv["causality"], md::causality(v.causality), "{}", v.name);
+        assert_eq!(sv["variability"], md::variability(v.variability), "{}", v.name);
+        assert_eq!(sv.get("initial").map(String::as_str), v.initial.map(md::initial), "{}", v.name);
+        assert_eq!(sv["description"], v.description);
+        assert_eq!(ty, md::type_name(v), "{}", v.name);
+        if let VarType::Enumeration(e) = v.ty {
+            assert_eq!(t["declaredType"], e);
+        }
+        assert_eq!(t.get("unit").map(String::as_str), v.unit, "{}", v.name);
+        assert_eq!(t.get("displayUnit").map(String::as_str), v.display_unit, "{}", v.name);
+        let start = t.get("start").map(|s| match v.ty {
+            VarType::Boolean => match s.as_str() {
+                "true" => 1.0,
+                "false" => 0.0,
+                _ => panic!("{s}"),
+            },
+            _ => s.parse::<f64>().unwrap(),
+        });
+        assert_eq!(start, v.start, "start of {}", v.name);
+        assert_eq!(t.get("min").map(|s| s.parse::<f64>().unwrap()), v.min, "{}", v.name);
+        assert_eq!(t.get("max").map(|s| s.parse::<f64>().unwrap()), v.max, "{}", v.name);
+    }
+    // ModelStructure: every output once, in order; the dependencies are inputs (Outputs) or
+    // inputs and exact variables (InitialUnknowns).
+    let outputs: Vec<_> = unknowns.iter().filter(|u| u.0 == "Outputs").collect();
+    let expected: Vec<usize> = VARIABLES
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == hydraulic_actuator::variables::Causality::Output)
+        .map(|(i, _)| i + 1)
+        .collect();
+    assert_eq!(outputs.iter().map(|u| u.1).collect::<Vec<_>>(), expected);
+    for (_, _, deps) in &outputs {
+        for d in deps {
+            assert_eq!(VARIABLES[d - 1].causality, hydraulic_actuator::variables::Causality::Input);
+        }
+    }
+    let initial: Vec<_> = unknowns.iter().filter(|u| u.0 == "InitialUnknowns").collect();
+    assert_eq!(initial.len(), 13 + 13);
+    for (_, _, deps) in &initial {
+        for d in deps {
+            let k = &VARIABLES[d - 1];
+            assert!(
+                k.causality == hydraulic_actuator::variables::Causality::Input
+                    || k.initial == Some(hydraulic_actuator::variables::Initial::Exact),
+                "{} is not a known",
+                k.name
+            );
+        }
+    }
+}
