@@ -28,6 +28,8 @@ pub const ZENO_DT: f64 = 1e-9;
 /// A burst of this many events switches the Zeno guard on: the piston is held stuck until the
 /// next call (or input change) re-decides the mode.
 pub const ZENO_LIMIT: u32 = 10;
+/// Number of Model Exchange continuous states: x, v, p1, p2.
+pub const ME_STATES: usize = 4;
 /// Default bound on integrator steps per [`Actuator::advance`] call.
 pub const DEFAULT_MAX_STEPS: u64 = 1_000_000;
 /// Capacity of the event log kept between two [`Actuator::clear_events`] calls.
@@ -679,6 +681,101 @@ impl Actuator {
     /// Event indicators of the current mode (see [`super::physics::indicators`]).
     pub fn event_indicators(&self) -> [f64; N_INDICATORS] {
         indicators(&self.p, &self.disc, &self.st, &self.inputs.at(self.t))
+    }
+
+    // ---- Model Exchange: an external solver integrates the continuous states ----
+    //
+    // The ME state vector is always (x, v, p1, p2): in the incompressible model p1 and p2 are not
+    // states of the physics (the chamber pressures are algebraic, see `outputs`) and these two
+    // entries are constants with zero derivative. Between events the discrete state (mode, stop)
+    // is fixed; it changes only in [`Actuator::me_event_update`].
+
+    /// The continuous states (x, v, p1, p2).
+    pub fn me_states(&self) -> [f64; ME_STATES] {
+        [self.st.x, self.st.v, self.st.p1, self.st.p2]
+    }
+
+    /// Nominal magnitudes of the states, for the solver's error weights.
+    pub fn me_nominals(&self) -> [f64; ME_STATES] {
+        let xn = if self.p.end_stops { 0.5 * self.p.stroke } else { 0.1 };
+        [xn, 0.1, 1e5, 1e5]
+    }
+
+    /// Set the time (the inputs keep the values and slopes they were set with).
+    pub fn me_set_time(&mut self, t: f64) -> Result<(), ModelError> {
+        if !t.is_finite() {
+            return Err(ModelError::BadTime { now: self.t, target: t });
+        }
+        self.t = t;
+        Ok(())
+    }
+
+    /// Set the continuous states from the solver. While stuck the derivatives of x and v are 0, so
+    /// a solver keeps them where they are; the outputs show v = 0 exactly whatever it passes.
+    pub fn me_set_states(&mut self, y: [f64; ME_STATES]) -> Result<(), ModelError> {
+        const NAMES: [&str; ME_STATES] = ["x", "v", "p1", "p2"];
+        for (name, value) in NAMES.iter().zip(y) {
+            if !value.is_finite() {
+                return Err(ModelError::NonFiniteInput { name, value });
+            }
+        }
+        self.st = State { x: y[0], v: y[1], p1: y[2], p2: y[3] };
+        Ok(())
+    }
+
+    /// Set the inputs without re-deciding the mode (in Model Exchange the mode may only change in
+    /// event mode; a discontinuous input change shows up as a sign change of an indicator).
+    pub fn me_set_inputs(&mut self, u: Inputs) -> Result<(), ModelError> {
+        for (name, value) in [("p_s", u.p_s), ("p_o", u.p_o), ("F_ext", u.f_ext)] {
+            if !value.is_finite() {
+                return Err(ModelError::NonFiniteInput { name, value });
+            }
+        }
+        self.inputs = InputTrack { t0: self.t, u, du: Inputs::default() };
+        Ok(())
+    }
+
+    /// Time derivatives of the ME states in the current mode (zero for p1, p2 when incompressible).
+    pub fn me_derivatives(&self) -> [f64; ME_STATES] {
+        let d = self.derivatives();
+        [d.x, d.v, d.p1, d.p2]
+    }
+
+    /// fmi2NewDiscreteStates: apply every due transition at the current time and state: a sliding
+    /// piston whose velocity reached zero (s*v <= 0) sticks or reverses, one that reached its end
+    /// stop is stopped there, a stuck one whose |F_net| exceeds the static limit breaks away.
+    /// Returns whether the continuous states were changed (v := 0, x := stop).
+    pub fn me_event_update(&mut self) -> bool {
+        let before = self.st;
+        for _ in 0..4 {
+            let g = self.event_indicators();
+            if self.disc.mode != 0 {
+                if g[0] <= 0.0 {
+                    self.handle(EventKind::VelocityZero);
+                    continue;
+                }
+                if g[3] <= 0.0 {
+                    self.handle(EventKind::EndStop);
+                    continue;
+                }
+                break;
+            } else {
+                let mode = self.disc.mode;
+                self.settle();
+                if self.disc.mode == mode {
+                    break;
+                }
+            }
+        }
+        self.zeno_hold = false;
+        self.st != before
+    }
+
+    /// Directional derivative of (ME state derivatives, real outputs) along a seed over
+    /// (ME states, inputs), exact (forward-mode differentiation of the same physics), in the
+    /// current mode. Outputs in the order x, v, a, p1, p2, q1, q2, q_L, F_T, F_e, F_s, F_p.
+    pub fn directional_derivative(&self, seed_states: [f64; ME_STATES], seed_inputs: Inputs) -> ([f64; ME_STATES], [f64; 12]) {
+        super::physics::directional(&self.p, &self.disc, &self.st, &self.inputs.at(self.t), seed_states, seed_inputs)
     }
 
     /// The complete simulation state.

@@ -2,14 +2,104 @@
 //! hydraulics, the equation of motion, outputs, event indicators and the analytic Jacobian.
 //! Pure functions of (parameters, discrete state, continuous state, inputs); no integration here.
 
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
 use super::params::{FrictionModel, Resolved};
+
+/// The number type the physics is written in: f64 for simulation, [`Dual`] for exact directional
+/// derivatives of the very same equations (forward-mode differentiation).
+pub trait Scalar:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
+{
+    /// A constant (derivative 0).
+    fn c(x: f64) -> Self;
+    fn exp(self) -> Self;
+    /// The value (without derivative).
+    fn val(self) -> f64;
+}
+
+impl Scalar for f64 {
+    #[inline(always)]
+    fn c(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    #[inline(always)]
+    fn val(self) -> f64 {
+        self
+    }
+}
+
+/// A value with its derivative along one direction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Dual {
+    pub v: f64,
+    pub d: f64,
+}
+
+impl Dual {
+    pub fn new(v: f64, d: f64) -> Self {
+        Dual { v, d }
+    }
+}
+
+impl Add for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn add(self, o: Dual) -> Dual {
+        Dual { v: self.v + o.v, d: self.d + o.d }
+    }
+}
+impl Sub for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn sub(self, o: Dual) -> Dual {
+        Dual { v: self.v - o.v, d: self.d - o.d }
+    }
+}
+impl Mul for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn mul(self, o: Dual) -> Dual {
+        Dual { v: self.v * o.v, d: self.d * o.v + self.v * o.d }
+    }
+}
+impl Div for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn div(self, o: Dual) -> Dual {
+        Dual { v: self.v / o.v, d: (self.d * o.v - self.v * o.d) / (o.v * o.v) }
+    }
+}
+impl Neg for Dual {
+    type Output = Dual;
+    #[inline(always)]
+    fn neg(self) -> Dual {
+        Dual { v: -self.v, d: -self.d }
+    }
+}
+impl Scalar for Dual {
+    fn c(x: f64) -> Self {
+        Dual { v: x, d: 0.0 }
+    }
+    fn exp(self) -> Self {
+        let e = self.v.exp();
+        Dual { v: e, d: e * self.d }
+    }
+    fn val(self) -> f64 {
+        self.v
+    }
+}
 
 /// The FMU's inputs: supply and return pressure [Pa], external force on the piston [N].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Inputs {
-    pub p_s: f64,
-    pub p_o: f64,
-    pub f_ext: f64,
+pub struct Inputs<T = f64> {
+    pub p_s: T,
+    pub p_o: T,
+    pub f_ext: T,
 }
 
 impl Inputs {
@@ -55,44 +145,51 @@ pub struct Discrete {
 /// Continuous state: position, velocity, and the chamber pressures (states only when compressible;
 /// in the incompressible model they are algebraic and these two entries are unused).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct State {
-    pub x: f64,
-    pub v: f64,
-    pub p1: f64,
-    pub p2: f64,
+pub struct State<T = f64> {
+    pub x: T,
+    pub v: T,
+    pub p1: T,
+    pub p2: T,
 }
 
 /// The three friction components; `F_T = F_e + F_s + F_p`, positive resists motion in +x.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Friction {
-    pub f_e: f64,
-    pub f_s: f64,
-    pub f_p: f64,
+pub struct Friction<T = f64> {
+    pub f_e: T,
+    pub f_s: T,
+    pub f_p: T,
 }
 
-impl Friction {
-    #[inline]
-    pub fn total(&self) -> f64 {
+impl<T: Scalar> Friction<T> {
+    #[inline(always)]
+    pub fn total(&self) -> T {
         self.f_e + self.f_s + self.f_p
     }
 }
 
 /// Everything the FMU reports (MODEL.md variable meanings).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Outputs {
-    pub x: f64,
-    pub v: f64,
-    pub a: f64,
-    pub p1: f64,
-    pub p2: f64,
-    pub q1: f64,
-    pub q2: f64,
-    pub q_l: f64,
-    pub f_t: f64,
-    pub f_e: f64,
-    pub f_s: f64,
-    pub f_p: f64,
+pub struct Outputs<T = f64> {
+    pub x: T,
+    pub v: T,
+    pub a: T,
+    pub p1: T,
+    pub p2: T,
+    pub q1: T,
+    pub q2: T,
+    pub q_l: T,
+    pub f_t: T,
+    pub f_e: T,
+    pub f_s: T,
+    pub f_p: T,
     pub mode: i32,
+}
+
+impl<T: Scalar> Outputs<T> {
+    /// The real outputs in the FMU's order x, v, a, p1, p2, q1, q2, q_L, F_T, F_e, F_s, F_p.
+    pub fn reals(&self) -> [T; 12] {
+        [self.x, self.v, self.a, self.p1, self.p2, self.q1, self.q2, self.q_l, self.f_t, self.f_e, self.f_s, self.f_p]
+    }
 }
 
 /// Number of event indicators (see [`indicators`]).
@@ -119,50 +216,47 @@ impl EventKind {
 /// Friction of a piston sliding in direction `s` (= mode, +-1) at velocity v with pressure
 /// differential dp. |v| is taken as s*v, which is smooth across v = 0 so that the velocity zero
 /// crossing can be located; it equals |v| wherever the mode is consistent.
-/// Returns the components and d(F_e + F_s)/dv.
 #[inline(always)]
-pub fn sliding_friction(p: &Resolved, s: f64, v: f64, dp: f64) -> (Friction, f64) {
-    let f_p = p.gamma_eff * p.a_p * dp;
-    let w = s * v;
+pub fn sliding_friction<T: Scalar>(p: &Resolved, s: f64, v: T, dp: T) -> Friction<T> {
+    let c = T::c;
+    let zero = c(0.0);
+    let f_p = c(p.gamma_eff * p.a_p) * dp;
+    let decay = || (c(-p.xi * s) * v).exp();
     match p.law {
         FrictionModel::ViscoElastic => {
-            let e = (-p.xi * w).exp();
-            let f_e = p.f0 * s * e;
-            let f_s = p.delta * v * e;
-            let d = -p.xi * p.f0 * e + p.delta * e * (1.0 - p.xi * w);
-            (Friction { f_e, f_s, f_p }, d)
+            let e = decay();
+            Friction { f_e: c(p.f0 * s) * e, f_s: c(p.delta) * v * e, f_p }
         }
-        FrictionModel::IdealViscous => {
-            let e = (-p.xi * w).exp();
-            (Friction { f_e: p.f0 * s * e, f_s: p.delta * v, f_p }, -p.xi * p.f0 * e + p.delta)
-        }
-        FrictionModel::Linearized => {
-            (Friction { f_e: p.f0 * s - p.xi * p.f0 * v, f_s: p.delta * v, f_p }, -p.xi * p.f0 + p.delta)
-        }
-        FrictionModel::Dry => {
-            let e = (-p.xi * w).exp();
-            (Friction { f_e: p.f0 * s * e, f_s: 0.0, f_p: 0.0 }, -p.xi * p.f0 * e)
-        }
-        FrictionModel::PressureOnly => (Friction { f_e: 0.0, f_s: 0.0, f_p }, 0.0),
-        FrictionModel::ViscousPressure => (Friction { f_e: 0.0, f_s: p.delta * v, f_p }, p.delta),
+        FrictionModel::IdealViscous => Friction { f_e: c(p.f0 * s) * decay(), f_s: c(p.delta) * v, f_p },
+        FrictionModel::Linearized => Friction { f_e: c(p.f0 * s) - c(p.xi * p.f0) * v, f_s: c(p.delta) * v, f_p },
+        FrictionModel::Dry => Friction { f_e: c(p.f0 * s) * decay(), f_s: zero, f_p: zero },
+        FrictionModel::PressureOnly => Friction { f_e: zero, f_s: zero, f_p },
+        FrictionModel::ViscousPressure => Friction { f_e: zero, f_s: c(p.delta) * v, f_p },
     }
 }
 
-/// Incompressible pressure differential across the piston (MODEL.md section 3).
+/// d(F_e + F_s)/dv of the sliding friction (exact, by forward differentiation).
 #[inline]
-pub fn dp_incompressible(p: &Resolved, v: f64, u: &Inputs) -> f64 {
-    (u.p_s - u.p_o - (p.r1 + p.r2) * p.a_p * v) / p.alpha
+pub fn sliding_friction_dv(p: &Resolved, s: f64, v: f64, dp: f64) -> f64 {
+    let f = sliding_friction(p, s, Dual::new(v, 1.0), Dual::c(dp));
+    f.f_e.d + f.f_s.d
+}
+
+/// Incompressible pressure differential across the piston (MODEL.md section 3).
+#[inline(always)]
+pub fn dp_incompressible<T: Scalar>(p: &Resolved, v: T, u: &Inputs<T>) -> T {
+    (u.p_s - u.p_o - T::c((p.r1 + p.r2) * p.a_p) * v) / T::c(p.alpha)
 }
 
 /// Net force on the piston except contact/viscous friction, at v = 0 (MODEL.md section 2).
-#[inline]
-pub fn f_net(p: &Resolved, x: f64, dp: f64, u: &Inputs) -> f64 {
-    p.mu_eff * dp - p.k_o * x + u.f_ext
+#[inline(always)]
+pub fn f_net<T: Scalar>(p: &Resolved, x: T, dp: T, u: &Inputs<T>) -> T {
+    T::c(p.mu_eff) * dp - T::c(p.k_o) * x + u.f_ext
 }
 
 /// Pressure differential of the current state (algebraic or state).
-#[inline]
-pub fn dp_of(p: &Resolved, st: &State, u: &Inputs) -> f64 {
+#[inline(always)]
+pub fn dp_of<T: Scalar>(p: &Resolved, st: &State<T>, u: &Inputs<T>) -> T {
     if p.compressible {
         st.p1 - st.p2
     } else {
@@ -171,38 +265,40 @@ pub fn dp_of(p: &Resolved, st: &State, u: &Inputs) -> f64 {
 }
 
 /// Chamber volumes of the compressible model.
-#[inline]
-pub fn volumes(p: &Resolved, x: f64) -> (f64, f64) {
-    let half = 0.5 * p.stroke;
-    (p.v_dead + p.a_p * (half + x), p.v_dead + p.a_p * (half - x))
+#[inline(always)]
+pub fn volumes<T: Scalar>(p: &Resolved, x: T) -> (T, T) {
+    let c = T::c;
+    let half = c(p.v_dead + p.a_p * 0.5 * p.stroke);
+    (half + c(p.a_p) * x, half - c(p.a_p) * x)
 }
 
 /// Full evaluation: outputs and the time derivative of the state for the given mode.
 /// Stuck: v = a = 0 exactly, x frozen, F_e is the reaction F_net and F_s = 0.
 #[inline(always)]
-pub fn evaluate(p: &Resolved, d: &Discrete, st: &State, u: &Inputs) -> (Outputs, State) {
+pub fn evaluate<T: Scalar>(p: &Resolved, d: &Discrete, st: &State<T>, u: &Inputs<T>) -> (Outputs<T>, State<T>) {
+    let c = T::c;
     let dp = dp_of(p, st, u);
-    let q_l = p.g_l * dp;
+    let q_l = c(p.g_l) * dp;
     let (p1, p2, q1, q2) = if p.compressible {
-        (st.p1, st.p2, (u.p_s - st.p1) / p.r1, (st.p2 - u.p_o) / p.r2)
+        (st.p1, st.p2, (u.p_s - st.p1) / c(p.r1), (st.p2 - u.p_o) / c(p.r2))
     } else {
-        let q1 = p.a_p * st.v + q_l;
-        (u.p_s - p.r1 * q1, u.p_o + p.r2 * q1, q1, q1)
+        let q1 = c(p.a_p) * st.v + q_l;
+        (u.p_s - c(p.r1) * q1, u.p_o + c(p.r2) * q1, q1, q1)
     };
     let (fr, v, a) = if d.mode == 0 {
-        let f_p = p.gamma_eff * p.a_p * dp;
-        (Friction { f_e: f_net(p, st.x, dp, u), f_s: 0.0, f_p }, 0.0, 0.0)
+        let f_p = c(p.gamma_eff * p.a_p) * dp;
+        (Friction { f_e: f_net(p, st.x, dp, u), f_s: c(0.0), f_p }, c(0.0), c(0.0))
     } else {
-        let s = d.mode as f64;
-        let (fr, _) = sliding_friction(p, s, st.v, dp);
-        let a = (p.a_p * dp - fr.total() - p.c * st.v - p.k_o * st.x + u.f_ext) / p.m;
+        let fr = sliding_friction(p, d.mode as f64, st.v, dp);
+        let a = (c(p.a_p) * dp - fr.total() - c(p.c) * st.v - c(p.k_o) * st.x + u.f_ext) / c(p.m);
         (fr, st.v, a)
     };
     let (dp1, dp2) = if p.compressible {
         let (v1, v2) = volumes(p, st.x);
-        (p.beta_e / v1 * (q1 - q_l - p.a_p * v), p.beta_e / v2 * (q_l - q2 + p.a_p * v))
+        let flow = c(p.a_p) * v;
+        (c(p.beta_e) * (q1 - q_l - flow) / v1, c(p.beta_e) * (q_l - q2 + flow) / v2)
     } else {
-        (0.0, 0.0)
+        (c(0.0), c(0.0))
     };
     let out = Outputs {
         x: st.x,
@@ -220,6 +316,31 @@ pub fn evaluate(p: &Resolved, d: &Discrete, st: &State, u: &Inputs) -> (Outputs,
         mode: d.mode as i32,
     };
     (out, State { x: v, v: a, p1: dp1, p2: dp2 })
+}
+
+/// Exact directional derivative of (state derivatives, real outputs) along a seed over
+/// (x, v, p1, p2) and (p_s, p_o, F_ext), in the given mode.
+pub fn directional(
+    p: &Resolved,
+    d: &Discrete,
+    st: &State,
+    u: &Inputs,
+    seed_states: [f64; 4],
+    seed_inputs: Inputs,
+) -> ([f64; 4], [f64; 12]) {
+    let st = State {
+        x: Dual::new(st.x, seed_states[0]),
+        v: Dual::new(st.v, seed_states[1]),
+        p1: Dual::new(st.p1, seed_states[2]),
+        p2: Dual::new(st.p2, seed_states[3]),
+    };
+    let u = Inputs {
+        p_s: Dual::new(u.p_s, seed_inputs.p_s),
+        p_o: Dual::new(u.p_o, seed_inputs.p_o),
+        f_ext: Dual::new(u.f_ext, seed_inputs.f_ext),
+    };
+    let (out, der) = evaluate(p, d, &st, &u);
+    ([der.x.d, der.v.d, der.p1.d, der.p2.d], out.reals().map(|x| x.d))
 }
 
 /// Event indicators; each is >= 0 while no event is due and crosses zero at the event:
@@ -266,7 +387,7 @@ pub fn jacobian(p: &Resolved, d: &Discrete, st: &State, u: &Inputs, du: &Inputs)
     if p.compressible {
         let dp = st.p1 - st.p2;
         if sliding {
-            let (_, dfdv) = sliding_friction(p, d.mode as f64, st.v, dp);
+            let dfdv = sliding_friction_dv(p, d.mode as f64, st.v, dp);
             j[0][1] = 1.0;
             j[1][0] = -p.k_o / p.m;
             j[1][1] = -(dfdv + p.c) / p.m;
@@ -296,7 +417,7 @@ pub fn jacobian(p: &Resolved, d: &Discrete, st: &State, u: &Inputs, du: &Inputs)
         ft[3] = b2 * du.p_o / p.r2;
     } else if sliding {
         let dp = dp_incompressible(p, st.v, u);
-        let (_, dfdv) = sliding_friction(p, d.mode as f64, st.v, dp);
+        let dfdv = sliding_friction_dv(p, d.mode as f64, st.v, dp);
         let ddp_dv = -(p.r1 + p.r2) * p.a_p / p.alpha;
         j[0][1] = 1.0;
         j[1][0] = -p.k_o / p.m;
@@ -364,6 +485,57 @@ mod tests {
     }
 
     #[test]
+    fn directional_derivatives_match_jacobian_and_finite_differences() {
+        for compressible in [false, true] {
+            for law in 1..=6 {
+                for (mode, stop) in [(1i8, 0i8), (-1, 0), (0, 0), (0, 1)] {
+                    let params = Params { compressible, friction_model: law, k_o: 300.0, c: 5.0, ..Params::default() };
+                    let p = params.resolve().unwrap();
+                    let d = Discrete { mode, stop };
+                    let st = State { x: 0.01, v: 0.05 * mode as f64 + 1e-3, p1: 4e4, p2: 2e4 };
+                    let u = Inputs { p_s: 6.9e4, p_o: 1e3, f_ext: -3.0 };
+                    let (j, _) = jacobian(&p, &d, &st, &u, &Inputs::default());
+                    let n = if compressible { 4 } else { 2 };
+                    // seeds: each state, then each input
+                    for k in 0..7 {
+                        let mut ss = [0.0; 4];
+                        let mut si = Inputs::default();
+                        match k {
+                            0..=3 => ss[k] = 1.0,
+                            4 => si.p_s = 1.0,
+                            5 => si.p_o = 1.0,
+                            _ => si.f_ext = 1.0,
+                        }
+                        let (dder, dout) = directional(&p, &d, &st, &u, ss, si);
+                        if k < n {
+                            for i in 0..n {
+                                assert!((dder[i] - j[i][k]).abs() <= 1e-12 * (1.0 + j[i][k].abs()), "c={compressible} law={law} mode={mode} d der[{i}]/d state[{k}] {} vs J {}", dder[i], j[i][k]);
+                            }
+                        }
+                        // central differences of the outputs and derivatives
+                        let h = [1e-6, 1e-6, 1e-2, 1e-2, 1e-2, 1e-2, 1e-5][k];
+                        let shift = |sg: f64| {
+                            let st2 = State { x: st.x + sg * h * ss[0], v: st.v + sg * h * ss[1], p1: st.p1 + sg * h * ss[2], p2: st.p2 + sg * h * ss[3] };
+                            let u2 = Inputs { p_s: u.p_s + sg * h * si.p_s, p_o: u.p_o + sg * h * si.p_o, f_ext: u.f_ext + sg * h * si.f_ext };
+                            let (o, der) = evaluate(&p, &d, &st2, &u2);
+                            (o.reals(), [der.x, der.v, der.p1, der.p2])
+                        };
+                        let ((op, dp_), (om, dm)) = (shift(1.0), shift(-1.0));
+                        for i in 0..12 {
+                            let fd = (op[i] - om[i]) / (2.0 * h);
+                            assert!((fd - dout[i]).abs() <= 1e-6 * (fd.abs() + dout[i].abs()) + 1e-9, "c={compressible} law={law} mode={mode} seed {k} output {i}: {} vs fd {fd}", dout[i]);
+                        }
+                        for i in 0..4 {
+                            let fd = (dp_[i] - dm[i]) / (2.0 * h);
+                            assert!((fd - dder[i]).abs() <= 1e-6 * (fd.abs() + dder[i].abs()) + 1e-9, "c={compressible} law={law} mode={mode} seed {k} der {i}: {} vs fd {fd}", dder[i]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn stuck_piston_is_exactly_still_and_reacts() {
         let p = Params::default().resolve().unwrap();
         let d = Discrete { mode: 0, stop: 0 };
@@ -393,11 +565,11 @@ mod tests {
         ];
         for law in 1..=6 {
             let p = Params { friction_model: law, ..base }.resolve().unwrap();
-            let (f, _) = sliding_friction(&p, 1.0, v, dp);
+            let f = sliding_friction(&p, 1.0, v, dp);
             let (ee, es, ep) = expect[(law - 1) as usize];
             assert!((f.f_e - ee).abs() < 1e-12 && (f.f_s - es).abs() < 1e-12 && (f.f_p - ep).abs() < 1e-12, "law {law}: {f:?}");
             // odd symmetry of the contact and shear terms
-            let (g, _) = sliding_friction(&p, -1.0, -v, dp);
+            let g = sliding_friction(&p, -1.0, -v, dp);
             assert!((g.f_e + f.f_e).abs() < 1e-12 && (g.f_s + f.f_s).abs() < 1e-12);
         }
     }
