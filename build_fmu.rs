@@ -444,6 +444,12 @@ fn cmd_md() -> Result<Vec<u8>> {
         path.strip_prefix(root()).unwrap_or(&path).display(),
         variables::VARIABLES.len()
     );
+    let readme_path = root().join("README.md");
+    let readme = fs::read_to_string(&readme_path).map_err(|e| format!("{}: {e}", readme_path.display()))?;
+    let updated = documentation::readme_with_variables(&readme)
+        .ok_or_else(|| format!("README.md lacks the markers {} ... {}", documentation::README_BEGIN, documentation::README_END))?;
+    let changed = write_if_changed(&readme_path, updated.as_bytes())?;
+    println!("xtask md: {} the variable table in README.md", if changed { "updated" } else { "unchanged" });
     Ok(xml)
 }
 
@@ -823,6 +829,16 @@ mod tests {
                 mode: 0o644,
             },
         ]
+    }
+
+    #[test]
+    fn readme_variable_table_is_up_to_date() {
+        let readme = fs::read_to_string(root().join("README.md")).unwrap();
+        let fresh = documentation::readme_with_variables(&readme).expect("README.md has the variable-table markers");
+        assert!(fresh == readme, "README.md's variable table is stale: run `cargo xtask md`");
+        for v in variables::VARIABLES.iter() {
+            assert!(readme.contains(&format!("| `{}` |", v.name)), "{} missing from README.md", v.name);
+        }
     }
 
     #[test]

@@ -132,6 +132,26 @@ def step_response(ctx: Context) -> None:
     ctx.save(fig, "step_response.png")
 
 
+@demo("paper")
+def paper_results(ctx: Context) -> None:
+    """The paper's Table 2 and Table 3 and Figures 4, 6 and 7, regenerated through the FMU."""
+    sys.path.insert(0, str(REPO / "scripts"))
+    import paper
+
+    if paper.main(["--fmu", str(ctx.fmu), "--out", str(ctx.out)]) != 0:
+        raise SystemExit("paper.py failed")
+
+
+@demo("sweep")
+def parameter_sweep(ctx: Context) -> None:
+    """The +-20 % sensitivity study and the F0 x xi grid, in parallel with dask."""
+    sys.path.insert(0, str(REPO / "scripts"))
+    import sweep
+
+    if sweep.main(["--fmu", str(ctx.fmu), "--out", str(ctx.out)]) != 0:
+        raise SystemExit("sweep.py failed")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fmu", type=Path, default=Path(os.environ.get("HA_FMU", DEFAULT_FMU)))
@@ -143,11 +163,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"FMU not found at {args.fmu}: build it with `cargo xtask fmu`", file=sys.stderr)
         return 2
     ctx = Context(args.fmu, args.out)
-    for name, fn in DEMOS.items():
-        if args.only and name not in args.only:
-            continue
-        print(f"== demo {name}")
-        fn(ctx)
+    todo = [name for name in DEMOS if not args.only or name in args.only]
+    for i, name in enumerate(todo, 1):
+        print(f"== [{i}/{len(todo)}] demo {name}: {DEMOS[name].__doc__.splitlines()[0]}", flush=True)
+        DEMOS[name](ctx)
+    print(f"== all results are in {args.out}/")
     return 0
 
 
