@@ -216,8 +216,10 @@ pub struct Actuator {
     last_event_t: f64,
     counters: Counters,
     log: EventLog,
-    /// The integrator must restart at the next step (its state is not ours, or the RHS changed).
+    /// The integrator must restart at the next step (set at every call and after events).
     restart: bool,
+    /// The right-hand side (inputs, parameters, mode) changed since the last integrator step.
+    rhs_changed: bool,
     /// Bound on integrator steps per `advance` call.
     pub max_steps: u64,
 }
@@ -255,6 +257,14 @@ impl<const N: usize> OdeSystem<N> for ModeSystem<'_> {
         let (j, ft) = jacobian(self.p, &self.d, &st, &self.u.at(t), &self.u.du);
         (SMatrix::<f64, N, N>::from_fn(|i, k| j[i][k]), SVector::<f64, N>::from_fn(|i, _| ft[i]))
     }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Restart {
+    No,
+    /// Restart with the same right-hand side as the last step (the FSAL value may be kept).
+    SameRhs,
+    Yes,
 }
 
 enum Outcome {
@@ -307,12 +317,16 @@ fn step_mode<I: Integrator<N>, const N: usize>(
     st: State,
     t: f64,
     t_end: f64,
-    restart: bool,
+    restart: Restart,
     zeno_hold: bool,
 ) -> Result<Outcome, StepError> {
     let sys = ModeSystem { p, d, u, base: st };
-    if restart {
-        integ.reset(t, &pack::<N>(&st), N == 2);
+    match restart {
+        Restart::No => {}
+        Restart::SameRhs if N == 2 => integ.reset_same_rhs(t, &pack::<N>(&st)),
+        // The implicit method restarts with an automatic first step, which follows the pressure
+        // transient that a held input's jump starts.
+        _ => integ.reset(t, &pack::<N>(&st), N == 2),
     }
     let stuck = d.mode == 0;
     let fix = |mut s: State| {
@@ -376,6 +390,7 @@ impl Actuator {
             counters: Counters::default(),
             log: EventLog::default(),
             restart: true,
+            rhs_changed: true,
             max_steps: DEFAULT_MAX_STEPS,
         };
         a.init_state();
@@ -422,6 +437,7 @@ impl Actuator {
         self.dopri.set_tolerances(Self::tol2(&p));
         self.rodas.set_tolerances(Self::tol4(&p));
         self.restart = true;
+        self.rhs_changed = true;
         self.settle();
         Ok(())
     }
@@ -429,6 +445,7 @@ impl Actuator {
     /// Re-initialise the state from the parameters' initial values at the current time.
     pub fn reinit_state(&mut self) {
         self.restart = true;
+        self.rhs_changed = true;
         self.init_state();
     }
 
@@ -451,6 +468,7 @@ impl Actuator {
         if track.at(self.t) != self.inputs.at(self.t) || du != self.inputs.du {
             self.inputs = track;
             self.restart = true;
+            self.rhs_changed = true;
             self.zeno_hold = false;
             self.settle();
         }
@@ -482,6 +500,7 @@ impl Actuator {
         });
         self.counters.events += 1;
         self.restart = true;
+        self.rhs_changed = true;
         self.disc = nd;
     }
 
@@ -511,7 +530,11 @@ impl Actuator {
                 self.restart = true;
                 return Err(ModelError::StepLimit { t: self.t, steps: rep.steps });
             }
-            let restart = self.restart;
+            let restart = match (self.restart, self.rhs_changed) {
+                (false, _) => Restart::No,
+                (true, false) => Restart::SameRhs,
+                (true, true) => Restart::Yes,
+            };
             rep.steps += 1;
             let outcome = if self.p.compressible {
                 let before = self.rodas.stats();
@@ -531,6 +554,7 @@ impl Actuator {
                 ModelError::Solver { t: self.t, error }
             })?;
             self.restart = false;
+            self.rhs_changed = false;
             match outcome {
                 Outcome::Reached(t1, s1) => {
                     self.t = t1;
@@ -732,6 +756,7 @@ impl Actuator {
             }
         }
         self.inputs = InputTrack { t0: self.t, u, du: Inputs::default() };
+        self.rhs_changed = true;
         Ok(())
     }
 
@@ -750,7 +775,9 @@ impl Actuator {
         for _ in 0..4 {
             let g = self.event_indicators();
             if self.disc.mode != 0 {
-                if g[0] <= 0.0 {
+                // A piston at rest (v = 0) that has just been released in its mode (breakaway,
+                // reversal, leaving a stop) has s*v = 0 but no velocity zero crossing is due.
+                if g[0] <= 0.0 && !(self.st.v == 0.0 && self.released_at_rest()) {
                     self.handle(EventKind::VelocityZero);
                     continue;
                 }
@@ -769,6 +796,14 @@ impl Actuator {
         }
         self.zeno_hold = false;
         self.st != before
+    }
+
+    /// Whether a piston at rest (v = 0) in a sliding mode is where decide_from_rest puts it.
+    fn released_at_rest(&self) -> bool {
+        let u = self.inputs.at(self.t);
+        let rest = State { v: 0.0, ..self.st };
+        let fnet = f_net(&self.p, rest.x, dp_of(&self.p, &rest, &u), &u);
+        decide_from_rest(&self.p, 0, fnet).mode == self.disc.mode
     }
 
     /// Directional derivative of (ME state derivatives, real outputs) along a seed over

@@ -155,7 +155,7 @@ pub fn min_step(t: f64) -> f64 {
 
 /// The common interface of both integrators. A typical driver:
 ///
-/// ```ignore
+/// ```text
 /// integ.reset(t0, &y0);
 /// while integ.t() < t_end {
 ///     integ.step(&sys, t_end)?;            // one accepted step, never past t_end
@@ -167,6 +167,11 @@ pub trait Integrator<const N: usize> {
     /// may have changed discontinuously). The last step size that was used is kept as a hint for the
     /// first step when `keep_step_hint` is true; otherwise the first step is chosen automatically.
     fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool);
+    /// `reset(t0, y0, true)` for an unchanged right-hand side: an integrator that is exactly at
+    /// (t0, y0) may keep f(t0, y0) (FSAL) instead of evaluating it again, which gives the same bits.
+    fn reset_same_rhs(&mut self, t0: f64, y0: &SVector<f64, N>) {
+        self.reset(t0, y0, true);
+    }
     /// Take one accepted step, not past `t_max` (the step is clipped to land on `t_max` exactly;
     /// clipping does not shrink the step size proposed afterwards). Rejected trial steps are retried
     /// internally, a bounded number of times.
