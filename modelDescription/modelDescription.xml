@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="HydraulicActuator" guid="{8f6d1c6d-8a08-02cc-77b7-519941db3b99}" description="Hydraulic actuator with piston-cylinder friction (elastic, viscous, pressure) and exact stick-slip" generationTool="hydraulic_actuator model_description.rs (quick-xml)" variableNamingConvention="flat" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="HydraulicActuator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="HydraulicActuator" guid="{06e3f47e-cbb8-f4d6-96c1-771b7e191d29}" description="Hydraulic actuator with piston-cylinder friction (elastic, viscous, pressure) and exact stick-slip" generationTool="hydraulic_actuator model_description.rs (quick-xml)" variableNamingConvention="flat" numberOfEventIndicators="4">
+  <ModelExchange modelIdentifier="HydraulicActuator" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="HydraulicActuator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="Pa">
       <BaseUnit kg="1" m="-1" s="-2"/>
@@ -82,6 +83,10 @@
     <Unit name="m/(s.N)">
       <BaseUnit kg="-1" s="1"/>
       <DisplayUnit name="(in/s)/lbf" factor="175.12683524647636"/>
+    </Unit>
+    <Unit name="Pa/s">
+      <BaseUnit kg="1" m="-1" s="-3"/>
+      <DisplayUnit name="bar/s" factor="0.00001"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
@@ -275,23 +280,47 @@
     <ScalarVariable name="geo_G_L" valueReference="312" description="Leakage conductance of the clearance from the geometry route; 0 when R_i, k, L, mu_oil are invalid" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="m3/(s.Pa)"/>
     </ScalarVariable>
+    <ScalarVariable name="p1_state" valueReference="400" description="Continuous state: chamber 1 pressure; equals p1 when compressible; constant p1_0 when incompressible, where p1 is algebraic" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="bar"/>
+    </ScalarVariable>
+    <ScalarVariable name="p2_state" valueReference="401" description="Continuous state: chamber 2 pressure; equals p2 when compressible; constant p2_0 when incompressible, where p2 is algebraic" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" displayUnit="bar"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="402" description="Time derivative of the state x (= v; 0 while stuck)" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="4" unit="m/s" displayUnit="mm/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(v)" valueReference="403" description="Time derivative of the state v (= a; 0 while stuck)" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="5" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(p1_state)" valueReference="404" description="Time derivative of p1_state (0 when incompressible)" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="58" unit="Pa/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(p2_state)" valueReference="405" description="Time derivative of p2_state (0 when incompressible)" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="59" unit="Pa/s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="4" dependencies=""/>
-      <Unknown index="5" dependencies=""/>
-      <Unknown index="6" dependencies="1 2 3"/>
-      <Unknown index="7" dependencies="1 2"/>
-      <Unknown index="8" dependencies="1 2"/>
-      <Unknown index="9" dependencies="1 2"/>
-      <Unknown index="10" dependencies="1 2"/>
-      <Unknown index="11" dependencies="1 2"/>
-      <Unknown index="12" dependencies="1 2 3"/>
-      <Unknown index="13" dependencies="1 2 3"/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies="1 2"/>
-      <Unknown index="16" dependencies="1 2 3"/>
+      <Unknown index="4" dependencies="4"/>
+      <Unknown index="5" dependencies="5"/>
+      <Unknown index="6" dependencies="1 2 3 4 5 58 59"/>
+      <Unknown index="7" dependencies="1 2 5 58"/>
+      <Unknown index="8" dependencies="1 2 5 59"/>
+      <Unknown index="9" dependencies="1 2 5 58"/>
+      <Unknown index="10" dependencies="1 2 5 59"/>
+      <Unknown index="11" dependencies="1 2 5 58 59"/>
+      <Unknown index="12" dependencies="1 2 3 4 5 58 59"/>
+      <Unknown index="13" dependencies="1 2 3 4 5 58 59"/>
+      <Unknown index="14" dependencies="5"/>
+      <Unknown index="15" dependencies="1 2 5 58 59"/>
+      <Unknown index="16" dependencies="1 2 3 4 5 58 59"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="60" dependencies="5"/>
+      <Unknown index="61" dependencies="1 2 3 4 5 58 59"/>
+      <Unknown index="62" dependencies="1 4 5 58 59"/>
+      <Unknown index="63" dependencies="2 4 5 58 59"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="4" dependencies="35"/>
       <Unknown index="5" dependencies="36"/>
@@ -319,6 +348,12 @@
       <Unknown index="55" dependencies="39 40 41 42"/>
       <Unknown index="56" dependencies="39 40 41 42"/>
       <Unknown index="57" dependencies="39 40 41 42"/>
+      <Unknown index="58" dependencies="37"/>
+      <Unknown index="59" dependencies="38"/>
+      <Unknown index="60" dependencies="1 2 3 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42"/>
+      <Unknown index="61" dependencies="1 2 3 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42"/>
+      <Unknown index="62" dependencies="1 2 3 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42"/>
+      <Unknown index="63" dependencies="1 2 3 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

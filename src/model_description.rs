@@ -10,7 +10,8 @@ use quick_xml::events::{BytesDecl, Event};
 use quick_xml::Writer;
 
 use crate::variables::{
-    Causality, Initial, Var, VarType, Variability, ENUMERATIONS, UNITS, VARIABLES,
+    Causality, Initial, Var, VarType, Variability, DERIVATIVES, ENUMERATIONS, N_EVENT_INDICATORS, STATES, UNITS,
+    VARIABLES,
 };
 
 /// The FMU's modelIdentifier (name of the shared library, and of the .fmu).
@@ -18,7 +19,7 @@ pub const MODEL_IDENTIFIER: &str = "HydraulicActuator";
 /// The model name.
 pub const MODEL_NAME: &str = "HydraulicActuator";
 /// Bump when the generator's output changes in a way the GUID must reflect.
-const GENERATOR_FORMAT: u32 = 1;
+const GENERATOR_FORMAT: u32 = 2;
 /// The log categories, in declaration order.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
     (
@@ -101,6 +102,7 @@ fn hash_table(h: &mut Fnv) {
         h.opt_f64(v.min);
         h.opt_f64(v.max);
         h.str(v.description);
+        h.opt_str(v.derivative);
     }
     for u in UNITS {
         h.str(u.name);
@@ -214,18 +216,29 @@ fn index_of(name: &str) -> usize {
         + 1
 }
 
-/// Direct dependencies of an output on the inputs at a communication point (union over every
-/// configuration of the fixed parameters), as variable names.
+/// Direct dependencies of an output or a state derivative on the knowns of Continuous-Time and
+/// Event Mode (Model Exchange) and of communication points (Co-Simulation): the inputs and the
+/// continuous states x, v, p1_state, p2_state. As variable names; the union over every mode
+/// (sliding, stuck, at a stop) and every configuration of the fixed parameters (compressible or
+/// not: in the incompressible model the pressures are algebraic in v and the supply/return pressures).
 pub fn output_dependencies(name: &str) -> &'static [&'static str] {
-    const ALL: &[&str] = &["p_s", "p_o", "F_ext"];
-    const PRESSURES: &[&str] = &["p_s", "p_o"];
+    const ALL: &[&str] = &["p_s", "p_o", "F_ext", "x", "v", "p1_state", "p2_state"];
     match name {
-        // states (x, v) and the velocity term: no direct feed-through
-        "x" | "v" | "F_s" => &[],
-        // the pressures follow the supply algebraically (incompressible) and the flows through R1/R2
-        "p1" | "p2" | "q1" | "q2" | "q_L" | "F_p" => PRESSURES,
-        // the acceleration, the reaction while stuck and the mode (re-decided at once) see every input
-        "a" | "F_T" | "F_e" | "mode" => ALL,
+        // the states themselves (v is reported 0 while stuck, still a function of v only)
+        "x" => &["x"],
+        "v" | "F_s" | "der(x)" => &["v"],
+        // chamber pressures and flows: algebraic in v, p_s, p_o (incompressible) or the pressure
+        // states and the port pressure (compressible)
+        "p1" => &["p_s", "p_o", "v", "p1_state"],
+        "p2" => &["p_s", "p_o", "v", "p2_state"],
+        "q1" => &["p_s", "p_o", "v", "p1_state"],
+        "q2" => &["p_s", "p_o", "v", "p2_state"],
+        "q_L" | "F_p" => &["p_s", "p_o", "v", "p1_state", "p2_state"],
+        // compressible chamber dynamics: volumes (x), piston flow (v), port flow, leakage
+        "der(p1_state)" => &["p_s", "x", "v", "p1_state", "p2_state"],
+        "der(p2_state)" => &["p_o", "x", "v", "p1_state", "p2_state"],
+        // the acceleration, the reaction while stuck and the mode (re-decided at events) see everything
+        "a" | "F_T" | "F_e" | "mode" | "der(v)" => ALL,
         _ => ALL,
     }
 }
@@ -250,6 +263,8 @@ pub fn initial_dependencies(name: &str) -> Vec<&'static str> {
     let mut deps: Vec<&'static str> = match name {
         "x" => names(&["x0"]),
         "v" => names(&["v0"]),
+        "p1_state" => names(&["p1_0"]),
+        "p2_state" => names(&["p2_0"]),
         "c_h" => with_geometry(CH),
         "D" | "K1" | "K2" => d(),
         "tau1" => {
@@ -289,6 +304,15 @@ pub fn initial_dependencies(name: &str) -> Vec<&'static str> {
     deps
 }
 
+/// The InitialUnknowns: outputs and continuous states or state derivatives with initial
+/// approx/calculated, and every calculated parameter.
+pub fn is_initial_unknown(v: &Var) -> bool {
+    let calculated = matches!(v.initial, Some(Initial::Approx) | Some(Initial::Calculated));
+    let state_or_derivative = STATES.contains(&v.name) || DERIVATIVES.contains(&v.name);
+    ((v.causality == Causality::Output || state_or_derivative) && calculated)
+        || v.causality == Causality::CalculatedParameter
+}
+
 fn index_list(names: &[&str]) -> String {
     let mut idx: Vec<usize> = names.iter().map(|n| index_of(n)).collect();
     idx.sort_unstable();
@@ -315,8 +339,12 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Var) -> io::Result<()> {
     if let Some(i) = v.initial {
         sv = sv.with_attribute(("initial", initial(i)));
     }
+    let der = v.derivative.map(|s| index_of(s).to_string());
     sv.write_inner_content(|w| {
         let mut el = w.create_element(type_name(v));
+        if let Some(d) = &der {
+            el = el.with_attribute(("derivative", d.as_str()));
+        }
         if let VarType::Enumeration(e) = v.ty {
             el = el.with_attribute(("declaredType", e));
         }
@@ -346,7 +374,7 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Var) -> io::Result<()> {
 
 fn write_all(w: &mut Writer<Vec<u8>>, guid: &str) -> io::Result<()> {
     w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let n_ei = "0".to_string();
+    let n_ei = N_EVENT_INDICATORS.to_string();
     w.create_element("fmiModelDescription")
         .with_attribute(("fmiVersion", "2.0"))
         .with_attribute(("modelName", MODEL_NAME))
@@ -359,6 +387,16 @@ fn write_all(w: &mut Writer<Vec<u8>>, guid: &str) -> io::Result<()> {
         .with_attribute(("variableNamingConvention", "flat"))
         .with_attribute(("numberOfEventIndicators", n_ei.as_str()))
         .write_inner_content(|w| {
+            w.create_element("ModelExchange")
+                .with_attribute(("modelIdentifier", MODEL_IDENTIFIER))
+                .with_attribute(("needsExecutionTool", "false"))
+                .with_attribute(("completedIntegratorStepNotNeeded", "true"))
+                .with_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"))
+                .with_attribute(("canNotUseMemoryManagementFunctions", "true"))
+                .with_attribute(("canGetAndSetFMUstate", "true"))
+                .with_attribute(("canSerializeFMUstate", "true"))
+                .with_attribute(("providesDirectionalDerivative", "true"))
+                .write_empty()?;
             w.create_element("CoSimulation")
                 .with_attribute(("modelIdentifier", MODEL_IDENTIFIER))
                 .with_attribute(("needsExecutionTool", "false"))
@@ -370,7 +408,7 @@ fn write_all(w: &mut Writer<Vec<u8>>, guid: &str) -> io::Result<()> {
                 .with_attribute(("canNotUseMemoryManagementFunctions", "true"))
                 .with_attribute(("canGetAndSetFMUstate", "true"))
                 .with_attribute(("canSerializeFMUstate", "true"))
-                .with_attribute(("providesDirectionalDerivative", "false"))
+                .with_attribute(("providesDirectionalDerivative", "true"))
                 .write_empty()?;
 
             w.create_element("UnitDefinitions").write_inner_content(|w| {
@@ -457,12 +495,19 @@ fn write_all(w: &mut Writer<Vec<u8>>, guid: &str) -> io::Result<()> {
                     }
                     Ok(())
                 })?;
+                w.create_element("Derivatives").write_inner_content(|w| {
+                    for name in DERIVATIVES {
+                        let i = index_of(name).to_string();
+                        let d = index_list(output_dependencies(name));
+                        w.create_element("Unknown")
+                            .with_attribute(("index", i.as_str()))
+                            .with_attribute(("dependencies", d.as_str()))
+                            .write_empty()?;
+                    }
+                    Ok(())
+                })?;
                 w.create_element("InitialUnknowns").write_inner_content(|w| {
-                    for v in VARIABLES.iter().filter(|v| {
-                        (v.causality == Causality::Output
-                            && matches!(v.initial, Some(Initial::Approx) | Some(Initial::Calculated)))
-                            || v.causality == Causality::CalculatedParameter
-                    }) {
+                    for v in VARIABLES.iter().filter(|v| is_initial_unknown(v)) {
                         let i = index_of(v.name).to_string();
                         let d = index_list(&initial_dependencies(v.name));
                         w.create_element("Unknown")
@@ -521,12 +566,23 @@ mod tests {
     }
 
     #[test]
+    fn dependencies_are_inputs_or_states() {
+        for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output || DERIVATIVES.contains(&v.name)) {
+            for n in output_dependencies(v.name) {
+                let k = VARIABLES.iter().find(|x| x.name == *n).unwrap_or_else(|| panic!("{n}"));
+                assert!(k.causality == Causality::Input || STATES.contains(n), "{} depends on {n}", v.name);
+            }
+        }
+        for (s, d) in STATES.iter().zip(DERIVATIVES) {
+            let dv = VARIABLES.iter().find(|x| x.name == d).unwrap();
+            assert_eq!(dv.derivative, Some(*s));
+        }
+    }
+
+    #[test]
     fn initial_dependencies_are_knowns() {
         for v in VARIABLES {
-            if matches!(
-                v.causality,
-                Causality::Output | Causality::CalculatedParameter
-            ) {
+            if is_initial_unknown(v) {
                 for n in initial_dependencies(v.name) {
                     let k = VARIABLES.iter().find(|x| x.name == n).unwrap();
                     assert!(

@@ -59,6 +59,9 @@ pub struct Var {
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub description: &'static str,
+    /// For a state derivative: the name of its continuous state (the XML `derivative` attribute
+    /// is that variable's index).
+    pub derivative: Option<&'static str>,
 }
 
 /// A display unit: value_in_display = factor * value_in_si + offset.
@@ -89,7 +92,8 @@ pub struct EnumDef {
 
 // ------------------------------------------------------------------------------------------------
 // Value references. Scheme: 0-99 inputs, 100-199 outputs, 200-299 parameters, 300-399 calculated
-// parameters. Every VR is unique across all types. Never renumber a published VR.
+// parameters, 400-499 local variables (Model Exchange states and state derivatives). Every VR is
+// unique across all types. Never renumber a published VR.
 // ------------------------------------------------------------------------------------------------
 
 /// Value references of every variable (see the numbering scheme above).
@@ -155,6 +159,13 @@ pub mod vr {
     pub const GEO_DELTA: u32 = 310;
     pub const GEO_GAMMA: u32 = 311;
     pub const GEO_G_L: u32 = 312;
+    // local variables: the pressure states and the state derivatives (Model Exchange)
+    pub const P1_STATE: u32 = 400;
+    pub const P2_STATE: u32 = 401;
+    pub const DER_X: u32 = 402;
+    pub const DER_V: u32 = 403;
+    pub const DER_P1_STATE: u32 = 404;
+    pub const DER_P2_STATE: u32 = 405;
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -243,6 +254,7 @@ pub const UNITS: &[UnitDef] = &[
     unit("Pa.s", 1, -1, -1, 0, &[du("cP", 1e3)]),
     unit("m/(s.Pa)", -1, 2, 1, 0, &[du("(mm/s)/bar", 1e8)]),
     unit("m/(s.N)", -1, 0, 1, 0, &[du("(in/s)/lbf", LBF / INCH)]),
+    unit("Pa/s", 1, -1, -3, 0, &[du("bar/s", 1e-5)]),
 ];
 
 // ------------------------------------------------------------------------------------------------
@@ -310,6 +322,7 @@ const fn base(
         min: None,
         max: None,
         description: "",
+        derivative: None,
     }
 }
 
@@ -423,6 +436,26 @@ const fn calc(
         display,
     );
     v.initial = Some(Initial::Calculated);
+    v.description = description;
+    v
+}
+
+/// A continuous local variable (a state or a state derivative); its initial value is calculated.
+const fn local(
+    name: &'static str,
+    vr: u32,
+    unit: &'static str,
+    display: Option<&'static str>,
+    derivative: Option<&'static str>,
+    description: &'static str,
+) -> Var {
+    let mut v = with_unit(
+        base(name, vr, VarType::Real, Causality::Local, Variability::Continuous),
+        Some(unit),
+        display,
+    );
+    v.initial = Some(Initial::Calculated);
+    v.derivative = derivative;
     v.description = description;
     v
 }
@@ -625,7 +658,49 @@ pub const VARIABLES: &[Var] = &[
         None,
         "Leakage conductance of the clearance from the geometry route; 0 when R_i, k, L, mu_oil are invalid",
     ),
+    // ---- Model Exchange: continuous states x, v (the outputs), p1_state, p2_state, and their derivatives
+    local(
+        "p1_state",
+        vr::P1_STATE,
+        "Pa",
+        Some("bar"),
+        None,
+        "Continuous state: chamber 1 pressure; equals p1 when compressible; constant p1_0 when incompressible, where p1 is algebraic",
+    ),
+    local(
+        "p2_state",
+        vr::P2_STATE,
+        "Pa",
+        Some("bar"),
+        None,
+        "Continuous state: chamber 2 pressure; equals p2 when compressible; constant p2_0 when incompressible, where p2 is algebraic",
+    ),
+    local("der(x)", vr::DER_X, "m/s", Some("mm/s"), Some("x"), "Time derivative of the state x (= v; 0 while stuck)"),
+    local("der(v)", vr::DER_V, "m/s2", None, Some("v"), "Time derivative of the state v (= a; 0 while stuck)"),
+    local(
+        "der(p1_state)",
+        vr::DER_P1_STATE,
+        "Pa/s",
+        None,
+        Some("p1_state"),
+        "Time derivative of p1_state (0 when incompressible)",
+    ),
+    local(
+        "der(p2_state)",
+        vr::DER_P2_STATE,
+        "Pa/s",
+        None,
+        Some("p2_state"),
+        "Time derivative of p2_state (0 when incompressible)",
+    ),
 ];
+
+/// The Model Exchange continuous states, in the order of the state vector (fmi2GetContinuousStates).
+pub const STATES: [&str; 4] = ["x", "v", "p1_state", "p2_state"];
+/// Their derivatives, in the same order (fmi2GetDerivatives).
+pub const DERIVATIVES: [&str; 4] = ["der(x)", "der(v)", "der(p1_state)", "der(p2_state)"];
+/// Number of event indicators (fmi2GetEventIndicators).
+pub const N_EVENT_INDICATORS: usize = 4;
 
 /// The variable with this value reference.
 pub fn by_vr(vr: u32) -> Option<&'static Var> {
@@ -648,7 +723,7 @@ mod tests {
 
     #[test]
     fn table_is_consistent() {
-        assert_eq!(VARIABLES.len(), 3 + 13 + 28 + 13);
+        assert_eq!(VARIABLES.len(), 3 + 13 + 28 + 13 + 6);
         for (i, a) in VARIABLES.iter().enumerate() {
             assert!(!a.description.is_empty(), "{} has no description", a.name);
             for b in &VARIABLES[i + 1..] {
@@ -676,6 +751,11 @@ mod tests {
             match a.causality {
                 Causality::Parameter | Causality::Input => assert!(a.start.is_some(), "{}", a.name),
                 _ => assert!(a.start.is_none(), "{}", a.name),
+            }
+            if let Some(s) = a.derivative {
+                let st = by_name(s).unwrap_or_else(|| panic!("state {s} of {} undefined", a.name));
+                assert_eq!(a.name, format!("der({s})"));
+                assert_eq!((st.ty, st.variability), (VarType::Real, Variability::Continuous));
             }
         }
     }

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use hydraulic_actuator::model_description::{self as md, guid, model_description_xml};
-use hydraulic_actuator::variables::{VarType, VARIABLES};
+use hydraulic_actuator::variables::{VarType, DERIVATIVES, STATES, VARIABLES};
 use quick_xml::events::Event;
 use quick_xml::{Reader, XmlVersion};
 
@@ -123,13 +123,49 @@ fn parsed_file_matches_the_table() {
         .map(|(i, _)| i + 1)
         .collect();
     assert_eq!(outputs.iter().map(|u| u.1).collect::<Vec<_>>(), expected);
-    for (_, _, deps) in &outputs {
-        for d in deps {
-            assert_eq!(VARIABLES[d - 1].causality, hydraulic_actuator::variables::Causality::Input);
+    // Outputs and Derivatives depend on knowns only: inputs and continuous states
+    let is_known = |d: usize| {
+        let k = &VARIABLES[d - 1];
+        k.causality == hydraulic_actuator::variables::Causality::Input || STATES.contains(&k.name)
+    };
+    for (_, i, deps) in &outputs {
+        for &d in deps {
+            assert!(is_known(d), "output {} depends on {}", VARIABLES[i - 1].name, VARIABLES[d - 1].name);
         }
     }
+    let derivatives: Vec<_> = unknowns.iter().filter(|u| u.0 == "Derivatives").collect();
+    assert_eq!(derivatives.len(), 4);
+    for ((_, i, deps), (state, der)) in derivatives.iter().zip(STATES.iter().zip(DERIVATIVES)) {
+        assert_eq!(VARIABLES[i - 1].name, der);
+        let (sv, _, t) = &vars[i - 1];
+        assert_eq!(sv["causality"], "local");
+        assert_eq!(t["derivative"].parse::<usize>().unwrap(), VARIABLES.iter().position(|v| v.name == *state).unwrap() + 1);
+        for &d in deps {
+            assert!(is_known(d), "{der} depends on {}", VARIABLES[d - 1].name);
+        }
+    }
+    // exactly the expected dependency sets (names)
+    let names = |deps: &[usize]| {
+        let mut v: Vec<&str> = deps.iter().map(|&d| VARIABLES[d - 1].name).collect();
+        v.sort_unstable();
+        v
+    };
+    let want = |list: &[&'static str]| {
+        let mut v = list.to_vec();
+        v.sort_unstable();
+        v
+    };
+    for (_, i, deps) in outputs.iter().chain(derivatives.iter()) {
+        let n = VARIABLES[i - 1].name;
+        assert_eq!(names(deps), want(md::output_dependencies(n)), "{n}");
+    }
+    assert_eq!(names(&derivatives[0].2), ["v"]);
+    assert_eq!(names(&derivatives[3].2), want(&["p_o", "x", "v", "p1_state", "p2_state"]));
+    // the two interfaces and the event indicators
+    assert_eq!(root["numberOfEventIndicators"], "4");
     let initial: Vec<_> = unknowns.iter().filter(|u| u.0 == "InitialUnknowns").collect();
-    assert_eq!(initial.len(), 13 + 13);
+    // 13 outputs, 13 calculated parameters, the 2 pressure states and the 4 derivatives
+    assert_eq!(initial.len(), 13 + 13 + 2 + 4);
     for (_, _, deps) in &initial {
         for d in deps {
             let k = &VARIABLES[d - 1];
@@ -141,4 +177,31 @@ fn parsed_file_matches_the_table() {
             );
         }
     }
+}
+
+#[test]
+fn both_interfaces_are_declared() {
+    let xml = committed();
+    let attrs_of = |el: &str| {
+        let mut r = Reader::from_str(&xml);
+        loop {
+            match r.read_event().unwrap() {
+                Event::Empty(e) | Event::Start(e) if String::from_utf8_lossy(e.name().as_ref().as_ref()) == el => return attrs(&e),
+                Event::Eof => panic!("no {el} element"),
+                _ => {}
+            }
+        }
+    };
+    let me = attrs_of("ModelExchange");
+    let cs = attrs_of("CoSimulation");
+    assert_eq!(me["modelIdentifier"], md::MODEL_IDENTIFIER);
+    assert_eq!(cs["modelIdentifier"], md::MODEL_IDENTIFIER);
+    for a in [&me, &cs] {
+        for k in ["canGetAndSetFMUstate", "canSerializeFMUstate", "providesDirectionalDerivative"] {
+            assert_eq!(a[k], "true", "{k}");
+        }
+    }
+    assert_eq!(me["completedIntegratorStepNotNeeded"], "true");
+    // the schema order: ModelExchange before CoSimulation
+    assert!(xml.find("<ModelExchange").unwrap() < xml.find("<CoSimulation").unwrap());
 }

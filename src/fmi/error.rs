@@ -4,13 +4,15 @@ use core::fmt;
 
 use crate::model::{ModelError, ParamError};
 
-use super::instance::Phase;
+use super::instance::{Interface, Phase};
 
 /// Why an FMI call failed.
 #[derive(Clone, Debug, PartialEq)]
 pub enum FmiError {
-    /// The call is not allowed in the instance's current state (FMI 2.0 CS state table).
-    IllegalCall { func: &'static str, phase: Phase },
+    /// The call is not allowed in the instance's current state (FMI 2.0 CS / ME state tables).
+    IllegalCall { func: &'static str, phase: Phase, interface: Interface },
+    /// The function belongs to the other interface (a CS function on an ME instance or vice versa).
+    WrongInterface { func: &'static str, interface: Interface },
     /// A required pointer argument was NULL.
     NullPointer { func: &'static str, arg: &'static str },
     /// No variable has this value reference.
@@ -47,8 +49,15 @@ impl FmiError {
 impl fmt::Display for FmiError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            FmiError::IllegalCall { func, phase } => {
-                write!(f, "{func} is not allowed in state {} (FMI 2.0 Co-Simulation state machine)", phase.name())
+            FmiError::IllegalCall { func, phase, interface } => {
+                write!(f, "{func} is not allowed in state {} (FMI 2.0 {} state machine)", phase.name(), interface.name())
+            }
+            FmiError::WrongInterface { func, interface } => {
+                let other = match interface {
+                    Interface::CoSimulation => "Model Exchange",
+                    Interface::ModelExchange => "Co-Simulation",
+                };
+                write!(f, "{func} is a {other} function, but this instance was instantiated for {}", interface.name())
             }
             FmiError::NullPointer { func, arg } => write!(f, "{func}: argument {arg} is NULL"),
             FmiError::UnknownVr { vr } => write!(f, "unknown value reference {vr}"),

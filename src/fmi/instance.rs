@@ -1,4 +1,5 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine around the model. No physics here:
+//! One FMU instance: the FMI 2.0 Co-Simulation or Model Exchange state machine around the model
+//! (one instance type, the interface chosen at fmi2Instantiate). No physics here:
 //! every physical number comes from [`crate::model`]. Every operation returns a `FmiResult`; the
 //! conversion to `fmi2Status` happens in mod.rs.
 
@@ -7,6 +8,7 @@ use std::ffi::{c_char, CString};
 use fmi_sys::fmi2 as sys;
 
 use crate::model::params::Geometry;
+use crate::model::actuator::ME_STATES;
 use crate::model::{self, geometry, Actuator, Inputs, Linear, Outputs, Params, Snapshot};
 use crate::model_description::LOG_CATEGORIES;
 use crate::variables::{self as vars, vr, Causality, Var, VarType, Variability};
@@ -21,7 +23,41 @@ pub const STATE_MAGIC: u64 = 0x4859_4452_5354_4131; // "HYDRSTA1"
 /// A chamber pressure below this gauge value [Pa] is below absolute vacuum.
 pub const VACUUM_GAUGE: f64 = -101_325.0;
 
-/// States of the FMI 2.0 Co-Simulation state machine (fmi2 standard, section 4.2.4).
+/// The interface an instance was created for (fmi2Instantiate's fmuType).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Interface {
+    CoSimulation = 1,
+    ModelExchange = 2,
+}
+
+impl Interface {
+    /// The bit of this interface in the [`allowed`] masks.
+    pub const fn bit(self) -> u16 {
+        match self {
+            Interface::CoSimulation => 1 << 14,
+            Interface::ModelExchange => 1 << 15,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "Co-Simulation",
+            Interface::ModelExchange => "Model Exchange",
+        }
+    }
+    pub fn from_u8(x: u8) -> Option<Interface> {
+        match x {
+            1 => Some(Interface::CoSimulation),
+            2 => Some(Interface::ModelExchange),
+            _ => None,
+        }
+    }
+}
+
+/// States of the FMI 2.0 state machines: Co-Simulation (fmi2 standard, section 4.2.4) and Model
+/// Exchange (section 3.2.3). Instantiated, InitializationMode, Terminated, Error and Fatal are
+/// common; StepComplete/StepFailed/StepCanceled are Co-Simulation only, EventMode and
+/// ContinuousTimeMode Model Exchange only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Phase {
@@ -34,6 +70,8 @@ pub enum Phase {
     Terminated = 6,
     Error = 7,
     Fatal = 8,
+    EventMode = 9,
+    ContinuousTimeMode = 10,
 }
 
 impl Phase {
@@ -50,6 +88,8 @@ impl Phase {
             Phase::Terminated => "terminated",
             Phase::Error => "error",
             Phase::Fatal => "fatal",
+            Phase::EventMode => "eventMode",
+            Phase::ContinuousTimeMode => "continuousTimeMode",
         }
     }
     pub fn from_u8(x: u8) -> Option<Phase> {
@@ -62,17 +102,38 @@ impl Phase {
             6 => Phase::Terminated,
             7 => Phase::Error,
             8 => Phase::Fatal,
+            9 => Phase::EventMode,
+            10 => Phase::ContinuousTimeMode,
             _ => return None,
         })
     }
     /// After fmi2ExitInitializationMode (the model exists).
     pub fn initialized(self) -> bool {
-        matches!(self, Phase::StepComplete | Phase::StepFailed | Phase::StepCanceled | Phase::Terminated)
+        matches!(
+            self,
+            Phase::StepComplete
+                | Phase::StepFailed
+                | Phase::StepCanceled
+                | Phase::Terminated
+                | Phase::EventMode
+                | Phase::ContinuousTimeMode
+        )
+    }
+    /// Whether an instance of this interface can be in this state.
+    pub fn belongs_to(self, i: Interface) -> bool {
+        match self {
+            Phase::StepComplete | Phase::StepFailed | Phase::StepCanceled => i == Interface::CoSimulation,
+            Phase::EventMode | Phase::ContinuousTimeMode => i == Interface::ModelExchange,
+            _ => true,
+        }
     }
 }
 
-/// Which states each function may be called in (the FMI 2.0 CS state table).
+/// Which interfaces and states each function may be called in: the FMI 2.0 Co-Simulation and
+/// Model Exchange state tables. A mask holds the bits of the allowed phases and of the interfaces
+/// ([`Interface::bit`]) the function belongs to.
 pub mod allowed {
+    use super::Interface;
     use super::Phase::*;
     const I: u16 = Instantiated.bit();
     const N: u16 = InitializationMode.bit();
@@ -81,26 +142,45 @@ pub mod allowed {
     const X: u16 = StepCanceled.bit();
     const T: u16 = Terminated.bit();
     const E: u16 = Error.bit();
+    const EV: u16 = EventMode.bit();
+    const CT: u16 = ContinuousTimeMode.bit();
+    /// Co-Simulation / Model Exchange functions.
+    const CS: u16 = Interface::CoSimulation.bit();
+    const ME: u16 = Interface::ModelExchange.bit();
+    const BOTH: u16 = CS | ME;
 
-    pub const SET_DEBUG_LOGGING: u16 = I | N | C | F | X | T | E;
-    pub const SETUP_EXPERIMENT: u16 = I;
-    pub const ENTER_INITIALIZATION_MODE: u16 = I;
-    pub const EXIT_INITIALIZATION_MODE: u16 = N;
-    pub const TERMINATE: u16 = C | F | X;
-    pub const RESET: u16 = I | N | C | F | X | T | E;
-    pub const GET: u16 = N | C | F | X | T | E;
-    pub const SET: u16 = I | N | C;
-    pub const FMU_STATE: u16 = I | N | C | F | X | T | E;
-    pub const DIRECTIONAL_DERIVATIVE: u16 = N | C | F | X | T | E;
-    pub const SET_INPUT_DERIVATIVES: u16 = I | N | C;
-    pub const GET_OUTPUT_DERIVATIVES: u16 = C | F | X | T | E;
-    pub const DO_STEP: u16 = C;
+    pub const SET_DEBUG_LOGGING: u16 = BOTH | I | N | C | F | X | T | E | EV | CT;
+    pub const SETUP_EXPERIMENT: u16 = BOTH | I;
+    pub const ENTER_INITIALIZATION_MODE: u16 = BOTH | I;
+    pub const EXIT_INITIALIZATION_MODE: u16 = BOTH | N;
+    pub const TERMINATE: u16 = BOTH | C | F | X | EV | CT;
+    pub const RESET: u16 = BOTH | I | N | C | F | X | T | E | EV | CT;
+    pub const GET: u16 = BOTH | N | C | F | X | T | E | EV | CT;
+    /// fmi2SetReal (in continuousTimeMode only inputs, checked by the setter).
+    pub const SET_REAL: u16 = BOTH | I | N | C | EV | CT;
+    /// fmi2SetInteger/Boolean/String: not in continuousTimeMode.
+    pub const SET: u16 = BOTH | I | N | C | EV;
+    pub const FMU_STATE: u16 = BOTH | I | N | C | F | X | T | E | EV | CT;
+    pub const DIRECTIONAL_DERIVATIVE: u16 = BOTH | N | C | F | X | T | E | EV | CT;
+    // ---- Co-Simulation only
+    pub const SET_INPUT_DERIVATIVES: u16 = CS | I | N | C;
+    pub const GET_OUTPUT_DERIVATIVES: u16 = CS | C | F | X | T | E;
+    pub const DO_STEP: u16 = CS | C;
     /// fmi2CancelStep is only meaningful in stepInProgress, which this synchronous FMU never
     /// enters: it is accepted for a reason-giving fmi2Error in every state.
-    pub const CANCEL_STEP: u16 = I | N | C | F | X | T | E;
-    pub const GET_STATUS: u16 = C | F | X | T;
-    /// Model Exchange functions: fmi2Error saying why, in every state (CoSimulation only).
-    pub const MODEL_EXCHANGE: u16 = I | N | C | F | X | T | E;
+    pub const CANCEL_STEP: u16 = CS | I | N | C | F | X | T | E;
+    pub const GET_STATUS: u16 = CS | C | F | X | T;
+    // ---- Model Exchange only
+    pub const ENTER_EVENT_MODE: u16 = ME | EV | CT;
+    pub const NEW_DISCRETE_STATES: u16 = ME | EV;
+    pub const ENTER_CONTINUOUS_TIME_MODE: u16 = ME | EV;
+    pub const COMPLETED_INTEGRATOR_STEP: u16 = ME | CT;
+    pub const SET_TIME: u16 = ME | EV | CT;
+    pub const SET_CONTINUOUS_STATES: u16 = ME | CT;
+    pub const GET_EVENT_INDICATORS: u16 = ME | N | EV | CT | T | E;
+    pub const GET_CONTINUOUS_STATES: u16 = ME | N | EV | CT | T | E;
+    pub const GET_DERIVATIVES: u16 = ME | EV | CT | T | E;
+    pub const GET_NOMINALS: u16 = ME | I | EV | CT | T | E;
 }
 
 /// A successful call's status.
@@ -203,6 +283,7 @@ impl StepStatus {
 /// The layer's own state (everything but the model); saved in FMU states.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LayerState {
+    pub interface: Interface,
     pub phase: Phase,
     /// The parameter values as set (the model's parameters once initialized).
     pub params: Params,
@@ -218,8 +299,14 @@ pub struct LayerState {
 }
 
 impl LayerState {
+    /// A fresh Co-Simulation instance's state.
     pub fn initial() -> Self {
+        Self::initial_for(Interface::CoSimulation)
+    }
+
+    pub fn initial_for(interface: Interface) -> Self {
         LayerState {
+            interface,
             phase: Phase::Instantiated,
             params: Params::default(),
             u: Inputs::default(),
@@ -451,8 +538,12 @@ fn model_time_text(t: f64) -> String {
 }
 
 impl Instance {
-    pub fn new(log: Logger) -> Self {
-        Instance { magic: INSTANCE_MAGIC, log, s: LayerState::initial(), model: None }
+    pub fn new(log: Logger, interface: Interface) -> Self {
+        Instance { magic: INSTANCE_MAGIC, log, s: LayerState::initial_for(interface), model: None }
+    }
+
+    pub fn is_me(&self) -> bool {
+        self.s.interface == Interface::ModelExchange
     }
 
     pub fn is_valid(&self) -> bool {
@@ -472,8 +563,11 @@ impl Instance {
     }
 
     pub fn check(&self, func: &'static str, mask: u16) -> FmiResult<()> {
+        if mask & self.s.interface.bit() == 0 {
+            return Err(FmiError::WrongInterface { func, interface: self.s.interface });
+        }
         if mask & self.s.phase.bit() == 0 {
-            return Err(FmiError::IllegalCall { func, phase: self.s.phase });
+            return Err(FmiError::IllegalCall { func, phase: self.s.phase, interface: self.s.interface });
         }
         Ok(())
     }
@@ -550,6 +644,14 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> FmiResult<Status> {
         let mut m = Actuator::new(self.s.params)?;
+        if self.is_me() {
+            // Event Mode follows: the initial mode is decided by fmi2NewDiscreteStates.
+            m.me_set_inputs(self.s.u)?;
+            self.model = Some(m);
+            self.s.phase = Phase::EventMode;
+            self.s.last_successful_time = self.s.start_time;
+            return Ok(Status::Ok);
+        }
         m.set_inputs(self.s.u, self.s.du)?;
         self.model = Some(m);
         self.s.phase = Phase::StepComplete;
@@ -565,7 +667,7 @@ impl Instance {
     }
 
     pub fn reset(&mut self) -> FmiResult<Status> {
-        self.s = LayerState::initial();
+        self.s = LayerState::initial_for(self.s.interface);
         self.model = None;
         self.log.reset();
         Ok(Status::Ok)
@@ -597,19 +699,24 @@ impl Instance {
 
     // ---- values -------------------------------------------------------------------------------
 
+    /// Apply `f` to the model, or before fmi2ExitInitializationMode to the model the instance
+    /// would start with (parameters and inputs as set, mode decided).
+    pub fn with_model<R>(&self, f: impl FnOnce(&Actuator) -> R) -> FmiResult<R> {
+        match &self.model {
+            Some(m) => Ok(f(m)),
+            None => {
+                let mut m = Actuator::new(self.s.params)?;
+                m.set_inputs(self.s.u, self.s.du)?;
+                Ok(f(&m))
+            }
+        }
+    }
+
     fn outputs_now(&self, cache: &mut Cache) -> FmiResult<Outputs> {
         if let Some(o) = cache.outputs {
             return Ok(o);
         }
-        let o = match &self.model {
-            Some(m) => m.outputs(),
-            None => {
-                // Initialization mode: the outputs the model would start with.
-                let mut m = Actuator::new(self.s.params)?;
-                m.set_inputs(self.s.u, self.s.du)?;
-                m.outputs()
-            }
-        };
+        let o = self.with_model(|m| m.outputs())?;
         cache.outputs = Some(o);
         Ok(o)
     }
@@ -639,32 +746,66 @@ impl Instance {
                     calculated_get(&self.linear_now(cache)?, &g, v.vr)
                 }
             }
-            Causality::Local => None,
+            Causality::Local => {
+                let (st, der) = self.with_model(|m| (m.me_states(), m.me_derivatives()))?;
+                match v.vr {
+                    vr::P1_STATE => Some(st[2]),
+                    vr::P2_STATE => Some(st[3]),
+                    vr::DER_X => Some(der[0]),
+                    vr::DER_V => Some(der[1]),
+                    vr::DER_P1_STATE => Some(der[2]),
+                    vr::DER_P2_STATE => Some(der[3]),
+                    _ => None,
+                }
+            }
         };
         x.ok_or(FmiError::UnknownVr { vr: v.vr })
     }
 
     /// Values of `vrs` (type family checked) as f64; all or nothing.
     pub fn get_values(&self, vrs: &[u32], fam: Family) -> FmiResult<Vec<f64>> {
-        let mut cache = Cache::default();
-        let mut out = Vec::with_capacity(vrs.len());
-        for &r in vrs {
-            let v = lookup(r, fam)?;
-            out.push(self.read(v, &mut cache)?);
-        }
+        let mut out = vec![0.0; vrs.len()];
+        self.get_into(vrs, fam, |i, x| out[i] = x)?;
         Ok(out)
+    }
+
+    /// Values of `vrs` passed to `put(position, value)`, without allocating. Every VR is checked
+    /// before the first value is passed on (all or nothing).
+    pub fn get_into(&self, vrs: &[u32], fam: Family, mut put: impl FnMut(usize, f64)) -> FmiResult<()> {
+        for &r in vrs {
+            lookup(r, fam)?;
+        }
+        let mut cache = Cache::default();
+        for (i, &r) in vrs.iter().enumerate() {
+            let x = self.read(lookup(r, fam)?, &mut cache)?;
+            put(i, x);
+        }
+        Ok(())
     }
 
     /// Set `vrs` to `values`; all or nothing (a rejected call leaves every old value).
     pub fn set_values(&mut self, vrs: &[u32], values: &[f64], fam: Family) -> FmiResult<Status> {
+        self.set_values_with(vrs, |i| values[i], fam)
+    }
+
+    /// Set `vrs[i]` to `value(i)`, without allocating; all or nothing.
+    pub fn set_values_with(&mut self, vrs: &[u32], value: impl Fn(usize) -> f64, fam: Family) -> FmiResult<Status> {
         let initialized = self.s.phase.initialized();
         let mut params = self.s.params;
         let mut u = self.s.u;
         let (mut params_changed, mut inputs_changed) = (false, false);
-        for (&r, &x) in vrs.iter().zip(values) {
+        let continuous_time = self.s.phase == Phase::ContinuousTimeMode;
+        for (i, &r) in vrs.iter().enumerate() {
+            let x = value(i);
             let v = lookup(r, fam)?;
             if !x.is_finite() {
                 return Err(FmiError::NonFinite { what: format!("value of {}", v.name), value: x });
+            }
+            if continuous_time && v.causality != Causality::Input {
+                return Err(FmiError::NotSettable {
+                    name: v.name,
+                    reason: "in continuousTimeMode only inputs can be set (parameters in eventMode)",
+                });
             }
             match v.causality {
                 Causality::Input => {
@@ -702,7 +843,13 @@ impl Instance {
                 m.set_params(params)?; // validated; nothing changes on error
             }
             if inputs_changed {
-                m.set_inputs(u, self.s.du)?; // cannot fail: values checked finite above
+                // cannot fail: values checked finite above
+                if self.s.interface == Interface::ModelExchange {
+                    // the mode changes only in fmi2NewDiscreteStates
+                    m.me_set_inputs(u)?;
+                } else {
+                    m.set_inputs(u, self.s.du)?;
+                }
             }
         }
         self.s.params = params;
@@ -837,6 +984,128 @@ impl Instance {
         }
     }
 
+    // ---- Model Exchange -----------------------------------------------------------------------
+
+    fn me_model(&mut self) -> &mut Actuator {
+        self.model.as_mut().expect("an initialized Model Exchange instance has a model")
+    }
+
+    pub fn enter_event_mode(&mut self) -> FmiResult<Status> {
+        self.s.phase = Phase::EventMode;
+        Ok(Status::Ok)
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> FmiResult<Status> {
+        self.s.phase = Phase::ContinuousTimeMode;
+        Ok(Status::Ok)
+    }
+
+    /// fmi2NewDiscreteStates: apply the due transitions; returns valuesOfContinuousStatesChanged.
+    /// The update iterates to a fixed point itself, so newDiscreteStatesNeeded is always false.
+    pub fn new_discrete_states(&mut self) -> FmiResult<bool> {
+        let changed = self.me_model().me_event_update();
+        self.flush_events();
+        Ok(changed)
+    }
+
+    pub fn set_time(&mut self, t: f64) -> FmiResult<Status> {
+        if !t.is_finite() {
+            return Err(FmiError::NonFinite { what: "time".into(), value: t });
+        }
+        let start = self.s.start_time;
+        self.me_model().me_set_time(t - start)?;
+        Ok(Status::Ok)
+    }
+
+    fn check_nx(func: &'static str, what: &str, n: usize, expected: usize) -> FmiResult<()> {
+        if n != expected {
+            return Err(FmiError::BadArgument(format!(
+                "{func}: {what} = {n}, but this FMU has {expected} (numberOf{})",
+                if what == "ni" { "EventIndicators" } else { "ContinuousStates" }
+            )));
+        }
+        Ok(())
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> FmiResult<Status> {
+        Self::check_nx("fmi2SetContinuousStates", "nx", x.len(), ME_STATES)?;
+        for (name, &value) in vars::STATES.iter().zip(x) {
+            if !value.is_finite() {
+                return Err(FmiError::NonFinite { what: format!("fmi2SetContinuousStates: state {name}"), value });
+            }
+        }
+        let mut y = [0.0; ME_STATES];
+        y.copy_from_slice(x);
+        self.me_model().me_set_states(y)?;
+        Ok(Status::Ok)
+    }
+
+    pub fn get_continuous_states(&self, n: usize) -> FmiResult<[f64; ME_STATES]> {
+        Self::check_nx("fmi2GetContinuousStates", "nx", n, ME_STATES)?;
+        self.with_model(|m| m.me_states())
+    }
+
+    pub fn get_derivatives(&self, n: usize) -> FmiResult<[f64; ME_STATES]> {
+        Self::check_nx("fmi2GetDerivatives", "nx", n, ME_STATES)?;
+        self.with_model(|m| m.me_derivatives())
+    }
+
+    pub fn get_nominals(&self, n: usize) -> FmiResult<[f64; ME_STATES]> {
+        Self::check_nx("fmi2GetNominalsOfContinuousStates", "nx", n, ME_STATES)?;
+        self.with_model(|m| m.me_nominals())
+    }
+
+    pub fn get_event_indicators(&self, n: usize) -> FmiResult<[f64; vars::N_EVENT_INDICATORS]> {
+        Self::check_nx("fmi2GetEventIndicators", "ni", n, vars::N_EVENT_INDICATORS)?;
+        self.with_model(|m| m.event_indicators())
+    }
+
+    // ---- directional derivatives --------------------------------------------------------------
+
+    /// fmi2GetDirectionalDerivative: unknowns are real outputs or state derivatives; knowns are
+    /// inputs and (Model Exchange) continuous states. Exact, in the current mode.
+    pub fn directional_derivative(&self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> FmiResult<Vec<f64>> {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let mut seed_states = [0.0; ME_STATES];
+        let mut seed_inputs = Inputs::default();
+        for (&r, &d) in knowns.iter().zip(dv_known) {
+            let v = lookup(r, Family::Real)?;
+            if !d.is_finite() {
+                return Err(FmiError::NonFinite { what: format!("{F}: dvKnown of {}", v.name), value: d });
+            }
+            let state = vars::STATES.iter().position(|n| *n == v.name);
+            if let Some(slot) = input_slot(&mut seed_inputs, r) {
+                *slot += d;
+            } else if let (Some(k), true) = (state, self.is_me()) {
+                seed_states[k] += d;
+            } else {
+                let allowed = if self.is_me() { "an input or a continuous state" } else { "an input" };
+                return Err(FmiError::BadArgument(format!(
+                    "{F}: known {} (vr {r}) is not {allowed} ({} instance)",
+                    v.name,
+                    self.s.interface.name()
+                )));
+            }
+        }
+        let mut slots = Vec::with_capacity(unknowns.len());
+        for &r in unknowns {
+            let v = lookup(r, Family::Real)?;
+            let slot = if v.causality == Causality::Output && (vr::X..=vr::F_P).contains(&r) {
+                ME_STATES + (r - vr::X) as usize
+            } else if let Some(k) = vars::DERIVATIVES.iter().position(|n| *n == v.name) {
+                k
+            } else {
+                return Err(FmiError::BadArgument(format!(
+                    "{F}: unknown {} (vr {r}) is neither a real output nor a state derivative",
+                    v.name
+                )));
+            };
+            slots.push(slot);
+        }
+        let (dder, dout) = self.with_model(|m| m.directional_derivative(seed_states, seed_inputs))?;
+        Ok(slots.iter().map(|&k| if k < ME_STATES { dder[k] } else { dout[k - ME_STATES] }).collect())
+    }
+
     // ---- FMU states ---------------------------------------------------------------------------
 
     pub fn save(&mut self) -> FmiResult<SavedState> {
@@ -853,6 +1122,20 @@ impl Instance {
     pub fn restore(&mut self, st: &SavedState) -> FmiResult<Status> {
         if matches!(st.layer.phase, Phase::Error | Phase::Fatal) {
             return Err(FmiError::BadState(format!("saved in state {}", st.layer.phase.name())));
+        }
+        if st.layer.interface != self.s.interface {
+            return Err(FmiError::BadState(format!(
+                "the state was saved by a {} instance and cannot be restored into a {} instance",
+                st.layer.interface.name(),
+                self.s.interface.name()
+            )));
+        }
+        if !st.layer.phase.belongs_to(st.layer.interface) {
+            return Err(FmiError::BadState(format!(
+                "state {} is not a {} state",
+                st.layer.phase.name(),
+                st.layer.interface.name()
+            )));
         }
         let model = match &st.snapshot {
             Some(snap) => {

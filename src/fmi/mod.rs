@@ -1,6 +1,8 @@
-//! The FMI 2.0 Co-Simulation C API (all 34 common + CS functions, plus Model Exchange stubs that
-//! return fmi2Error). Every exported function:
-//! * checks its pointers, then the instance's state against the CS state table ([`allowed`]);
+//! The FMI 2.0 C API: all 44 functions (common, Co-Simulation and Model Exchange) in one binary.
+//! fmi2Instantiate's fmuType picks the interface of an instance; the functions of the other
+//! interface are rejected with fmi2Error. Every exported function:
+//! * checks its pointers, then the instance's interface and state against the CS / ME state
+//!   tables ([`allowed`]);
 //! * runs its body (which returns `FmiResult`) inside `catch_unwind`: a panic becomes fmi2Fatal and
 //!   marks the instance fatal;
 //! * converts the result to `fmi2Status` here, logging errors (logStatusError) and warnings.
@@ -29,7 +31,7 @@ use sys::{
 use crate::model_description;
 
 pub use error::{FmiError, FmiResult};
-pub use instance::{allowed, Family, Instance, LogCat, Logger, Phase, SavedState, Status, STATE_MAGIC};
+pub use instance::{allowed, Family, Instance, Interface, LogCat, Logger, Phase, SavedState, Status, STATE_MAGIC};
 
 const OK: fmi2Status = sys::fmi2Status_fmi2OK;
 const WARNING: fmi2Status = sys::fmi2Status_fmi2Warning;
@@ -207,11 +209,15 @@ pub unsafe extern "C" fn fmi2Instantiate(
             Some(n) if n.is_empty() => return fail("instanceName is empty".into()),
             _ => {}
         }
-        if fmuType != sys::fmi2Type_fmi2CoSimulation {
-            return fail(format!(
-                "fmuType {fmuType} is not supported: this FMU provides Co-Simulation (fmi2CoSimulation = 1) only"
-            ));
-        }
+        let interface = match fmuType {
+            sys::fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
+            sys::fmi2Type_fmi2ModelExchange => Interface::ModelExchange,
+            _ => {
+                return fail(format!(
+                    "fmuType {fmuType} is not an fmi2Type (fmi2ModelExchange = 0, fmi2CoSimulation = 1)"
+                ))
+            }
+        };
         if fmuGUID.is_null() {
             return fail("fmuGUID is NULL".into());
         }
@@ -220,8 +226,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if guid != expected {
             return fail(format!("GUID {guid} does not match this FMU's GUID {expected}"));
         }
-        let inst = Box::new(Instance::new(log));
-        inst.log.log(OK, LogCat::All, "fmi2Instantiate: instance created");
+        let inst = Box::new(Instance::new(log, interface));
+        inst.log.log(OK, LogCat::All, &format!("fmi2Instantiate: {} instance created", interface.name()));
         Box::into_raw(inst) as fmi2Component
     }));
     r.unwrap_or(std::ptr::null_mut())
@@ -311,18 +317,17 @@ unsafe fn get_impl<T>(
         |i| {
             let vrs = slice(vr, nvr, func, "vr")?;
             let out = slice_mut(value, nvr, func, "value")?;
-            let vals = i.get_values(vrs, fam)?;
-            for (o, v) in out.iter_mut().zip(vals) {
-                *o = conv(v);
-            }
+            i.get_into(vrs, fam, |k, v| out[k] = conv(v))?;
             Ok(Status::Ok)
         },
     )
 }
 
+#[allow(clippy::too_many_arguments)]
 unsafe fn set_impl<T: Copy>(
     c: fmi2Component,
     func: &'static str,
+    mask: u16,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const T,
@@ -332,7 +337,7 @@ unsafe fn set_impl<T: Copy>(
     guarded(
         c,
         func,
-        allowed::SET,
+        mask,
         || {
             if vr.is_null() || value.is_null() {
                 format!("nvr = {nvr}")
@@ -343,8 +348,8 @@ unsafe fn set_impl<T: Copy>(
         },
         |i| {
             let vrs = slice(vr, nvr, func, "vr")?;
-            let vals: Vec<f64> = slice(value, nvr, func, "value")?.iter().map(|&x| conv(x)).collect();
-            i.set_values(vrs, &vals, fam)
+            let vals = slice(value, nvr, func, "value")?;
+            i.set_values_with(vrs, |k| conv(vals[k]), fam)
         },
     )
 }
@@ -397,7 +402,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    set_impl(c, "fmi2SetReal", vr, nvr, value, Family::Real, |x| x)
+    set_impl(c, "fmi2SetReal", allowed::SET_REAL, vr, nvr, value, Family::Real, |x| x)
 }
 
 #[no_mangle]
@@ -407,7 +412,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    set_impl(c, "fmi2SetInteger", vr, nvr, value, Family::Integer, |x| x as f64)
+    set_impl(c, "fmi2SetInteger", allowed::SET, vr, nvr, value, Family::Integer, |x| x as f64)
 }
 
 #[no_mangle]
@@ -417,7 +422,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    set_impl(c, "fmi2SetBoolean", vr, nvr, value, Family::Boolean, |x| if x != 0 { 1.0 } else { 0.0 })
+    set_impl(c, "fmi2SetBoolean", allowed::SET, vr, nvr, value, Family::Boolean, |x| if x != 0 { 1.0 } else { 0.0 })
 }
 
 #[no_mangle]
@@ -427,7 +432,7 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    set_impl(c, "fmi2SetString", vr, nvr, value, Family::String, |_| 0.0)
+    set_impl(c, "fmi2SetString", allowed::SET, vr, nvr, value, Family::String, |_| 0.0)
 }
 
 // ================================================================================================
@@ -555,17 +560,22 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
-    _vUnknown_ref: *const fmi2ValueReference,
-    _nUnknown: usize,
-    _vKnown_ref: *const fmi2ValueReference,
-    _nKnown: usize,
-    _dvKnown: *const fmi2Real,
-    _dvUnknown: *mut fmi2Real,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    guarded(c, "fmi2GetDirectionalDerivative", allowed::DIRECTIONAL_DERIVATIVE, String::new, |_| {
-        Err(FmiError::Unsupported(
-            "directional derivatives are not provided (providesDirectionalDerivative = false)",
-        ))
+    const F: &str = "fmi2GetDirectionalDerivative";
+    guarded(c, F, allowed::DIRECTIONAL_DERIVATIVE, || format!("nUnknown = {nUnknown}, nKnown = {nKnown}"), |i| {
+        let unknowns = slice(vUnknown_ref, nUnknown, F, "vUnknown_ref")?;
+        let knowns = slice(vKnown_ref, nKnown, F, "vKnown_ref")?;
+        let dv = slice(dvKnown, nKnown, F, "dvKnown")?;
+        let out = slice_mut(dvUnknown, nUnknown, F, "dvUnknown")?;
+        let vals = i.directional_derivative(unknowns, knowns, dv)?;
+        out.copy_from_slice(&vals);
+        Ok(Status::Ok)
     })
 }
 
@@ -728,35 +738,138 @@ pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind
 }
 
 // ================================================================================================
-// Model Exchange stubs (this FMU declares CoSimulation only)
+// Model Exchange
 // ================================================================================================
 
-const NO_ME: &str = "Model Exchange is not supported by this FMU (it declares CoSimulation only)";
-
-macro_rules! me_stub {
-    ($name:ident ( $($arg:ident : $ty:ty),* )) => {
-        #[no_mangle]
-        pub unsafe extern "C" fn $name(c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
-            $(let _ = $arg;)*
-            guarded(c, stringify!($name), allowed::MODEL_EXCHANGE, String::new, |_| Err(FmiError::Unsupported(NO_ME)))
-        }
-    };
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2EnterEventMode", allowed::ENTER_EVENT_MODE, String::new, |i| i.enter_event_mode())
 }
 
-me_stub!(fmi2EnterEventMode());
-me_stub!(fmi2NewDiscreteStates(eventInfo: *mut fmi2EventInfo));
-me_stub!(fmi2EnterContinuousTimeMode());
-me_stub!(fmi2CompletedIntegratorStep(
+#[no_mangle]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, eventInfo: *mut fmi2EventInfo) -> fmi2Status {
+    const F: &str = "fmi2NewDiscreteStates";
+    guarded(c, F, allowed::NEW_DISCRETE_STATES, String::new, |i| {
+        if eventInfo.is_null() {
+            return Err(FmiError::NullPointer { func: F, arg: "eventInfo" });
+        }
+        let changed = i.new_discrete_states()?;
+        *eventInfo = fmi2EventInfo {
+            newDiscreteStatesNeeded: 0,
+            terminateSimulation: 0,
+            nominalsOfContinuousStatesChanged: 0,
+            valuesOfContinuousStatesChanged: changed as fmi2Boolean,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        Ok(Status::Ok)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2EnterContinuousTimeMode", allowed::ENTER_CONTINUOUS_TIME_MODE, String::new, |i| {
+        i.enter_continuous_time_mode()
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: fmi2Component,
     noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
     enterEventMode: *mut fmi2Boolean,
-    terminateSimulation: *mut fmi2Boolean
-));
-me_stub!(fmi2SetTime(time: fmi2Real));
-me_stub!(fmi2SetContinuousStates(x: *const fmi2Real, nx: usize));
-me_stub!(fmi2GetDerivatives(derivatives: *mut fmi2Real, nx: usize));
-me_stub!(fmi2GetEventIndicators(eventIndicators: *mut fmi2Real, ni: usize));
-me_stub!(fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize));
-me_stub!(fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize));
+    terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    const F: &str = "fmi2CompletedIntegratorStep";
+    guarded(
+        c,
+        F,
+        allowed::COMPLETED_INTEGRATOR_STEP,
+        || format!("noSetFMUStatePriorToCurrentPoint = {noSetFMUStatePriorToCurrentPoint}"),
+        |_| {
+            if enterEventMode.is_null() {
+                return Err(FmiError::NullPointer { func: F, arg: "enterEventMode" });
+            }
+            if terminateSimulation.is_null() {
+                return Err(FmiError::NullPointer { func: F, arg: "terminateSimulation" });
+            }
+            // No step events: every event is a state event (indicators) or an input change.
+            *enterEventMode = 0;
+            *terminateSimulation = 0;
+            Ok(Status::Ok)
+        },
+    )
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    guarded(c, "fmi2SetTime", allowed::SET_TIME, || format!("time = {time}"), |i| i.set_time(time))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+    const F: &str = "fmi2SetContinuousStates";
+    guarded(
+        c,
+        F,
+        allowed::SET_CONTINUOUS_STATES,
+        || if x.is_null() { format!("nx = {nx}") } else { format!("x = {:?}", std::slice::from_raw_parts(x, nx)) },
+        |i| {
+            if x.is_null() {
+                return Err(FmiError::NullPointer { func: F, arg: "x" });
+            }
+            i.set_continuous_states(std::slice::from_raw_parts(x, nx))
+        },
+    )
+}
+
+/// The ME getters of a fixed-size real vector: pointer and size checks, then copy.
+unsafe fn get_vector<const N: usize>(
+    c: fmi2Component,
+    func: &'static str,
+    mask: u16,
+    arg: &'static str,
+    out: *mut fmi2Real,
+    n: usize,
+    get: impl FnOnce(&Instance, usize) -> FmiResult<[f64; N]>,
+) -> fmi2Status {
+    guarded(c, func, mask, || format!("{} = {n}", if arg == "eventIndicators" { "ni" } else { "nx" }), |i| {
+        if out.is_null() {
+            return Err(FmiError::NullPointer { func, arg });
+        }
+        let vals = get(i, n)?;
+        std::slice::from_raw_parts_mut(out, n).copy_from_slice(&vals);
+        Ok(Status::Ok)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
+    get_vector(c, "fmi2GetDerivatives", allowed::GET_DERIVATIVES, "derivatives", derivatives, nx, |i, n| {
+        i.get_derivatives(n)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, eventIndicators: *mut fmi2Real, ni: usize) -> fmi2Status {
+    get_vector(c, "fmi2GetEventIndicators", allowed::GET_EVENT_INDICATORS, "eventIndicators", eventIndicators, ni, |i, n| {
+        i.get_event_indicators(n)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+    get_vector(c, "fmi2GetContinuousStates", allowed::GET_CONTINUOUS_STATES, "x", x, nx, |i, n| {
+        i.get_continuous_states(n)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status {
+    get_vector(c, "fmi2GetNominalsOfContinuousStates", allowed::GET_NOMINALS, "x_nominal", x_nominal, nx, |i, n| {
+        i.get_nominals(n)
+    })
+}
 
 // ================================================================================================
 // Compile-time check: every export has exactly the standard's function type (fmi2FunctionTypes.h).
@@ -800,7 +913,7 @@ mod signature_check {
     const _: fmi2GetIntegerStatusTYPE = Some(super::fmi2GetIntegerStatus);
     const _: fmi2GetBooleanStatusTYPE = Some(super::fmi2GetBooleanStatus);
     const _: fmi2GetStringStatusTYPE = Some(super::fmi2GetStringStatus);
-    // Model Exchange stubs
+    // Model Exchange
     const _: fmi2EnterEventModeTYPE = Some(super::fmi2EnterEventMode);
     const _: fmi2NewDiscreteStatesTYPE = Some(super::fmi2NewDiscreteStates);
     const _: fmi2EnterContinuousTimeModeTYPE = Some(super::fmi2EnterContinuousTimeMode);

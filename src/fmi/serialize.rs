@@ -3,22 +3,27 @@
 //! ```text
 //! offset  size  field
 //! 0       8     magic "HYDACTST"
-//! 8       4     format version (u32, currently 1)
+//! 8       4     format version (u32, currently 2; version 1 is still read)
 //! 12      8     payload length n (u64)
 //! 20      n     payload (below)
 //! 20+n    8     FNV-1a 64 checksum of bytes [0, 20+n)
 //! ```
-//! Payload: the layer state (phase u8, params, inputs u and du, startTime, stopTime flag + value,
+//! Payload: the layer state (phase u8, [version >= 2: interface u8, 1 Co-Simulation, 2 Model
+//! Exchange; version 1 states are Co-Simulation], params, inputs u and du, startTime, stopTime flag + value,
 //! lastSuccessfulTime, last doStep status u8), then a flag u8 and, if 1, every field of the
 //! model's `Snapshot` in declaration order. f64 as IEEE bits, bool as u8 0/1, i8/i32/u32/u64 LE.
+//! The phase must be a state of the interface (stepComplete etc. for Co-Simulation, eventMode and
+//! continuousTimeMode for Model Exchange).
 
 use crate::model::{Counters, Discrete, InputTrack, Inputs, Params, Snapshot, State};
 
 use super::error::{FmiError, FmiResult};
-use super::instance::{LayerState, Phase, SavedState, StepStatus, STATE_MAGIC};
+use super::instance::{Interface, LayerState, Phase, SavedState, StepStatus, STATE_MAGIC};
 
 pub const MAGIC: [u8; 8] = *b"HYDACTST";
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
+/// The oldest format version still read (Co-Simulation states, no interface byte).
+pub const OLDEST_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 8;
 const TRAILER: usize = 8;
 
@@ -259,8 +264,10 @@ impl<'a> R<'a> {
 /// The bytes of a saved state.
 pub fn serialize(s: &SavedState) -> Vec<u8> {
     let mut p = W(Vec::with_capacity(512));
-    let LayerState { phase, params, u, du, start_time, stop_time, last_successful_time, last_step_status } = s.layer;
+    let LayerState { interface, phase, params, u, du, start_time, stop_time, last_successful_time, last_step_status } =
+        s.layer;
     p.u8(phase as u8);
+    p.u8(interface as u8);
     p.params(&params);
     p.inputs(&u);
     p.inputs(&du);
@@ -296,8 +303,10 @@ pub fn deserialize(b: &[u8]) -> FmiResult<SavedState> {
         return Err(bad("wrong magic number (not a HydraulicActuator FMU state)"));
     }
     let version = u32::from_le_bytes(b[8..12].try_into().expect("4"));
-    if version != FORMAT_VERSION {
-        return Err(bad(format!("format version {version} is not supported (this FMU reads version {FORMAT_VERSION})")));
+    if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&version) {
+        return Err(bad(format!(
+            "format version {version} is not supported (this FMU reads versions {OLDEST_VERSION} to {FORMAT_VERSION})"
+        )));
     }
     let n = u64::from_le_bytes(b[12..20].try_into().expect("8"));
     let expected = (HEADER + TRAILER) as u64 + n;
@@ -314,6 +323,15 @@ pub fn deserialize(b: &[u8]) -> FmiResult<SavedState> {
     let phase = Phase::from_u8(phase_byte)
         .filter(|p| !matches!(p, Phase::Error | Phase::Fatal))
         .ok_or_else(|| bad(format!("phase {phase_byte} is not a state an FMU state can be saved in")))?;
+    let interface = if version >= 2 {
+        let b = r.u8()?;
+        Interface::from_u8(b).ok_or_else(|| bad(format!("interface {b} is neither 1 (Co-Simulation) nor 2 (Model Exchange)")))?
+    } else {
+        Interface::CoSimulation
+    };
+    if !phase.belongs_to(interface) {
+        return Err(bad(format!("phase {} is not a state of a {} instance", phase.name(), interface.name())));
+    }
     let params = r.params()?;
     let u = r.inputs()?;
     let du = r.inputs()?;
@@ -334,6 +352,7 @@ pub fn deserialize(b: &[u8]) -> FmiResult<SavedState> {
     Ok(SavedState {
         magic: STATE_MAGIC,
         layer: LayerState {
+            interface,
             phase,
             params,
             u,

@@ -197,7 +197,9 @@ fn defaults_give_model_md_figures() {
 #[test]
 fn instantiate_checks_guid_type_and_callbacks() {
     assert!(Fmu::try_new("{wrong}", sys::fmi2Type_fmi2CoSimulation, true).is_none());
-    assert!(Fmu::try_new(&crate::model_description::guid(), sys::fmi2Type_fmi2ModelExchange, true).is_none());
+    assert!(Fmu::try_new(&crate::model_description::guid(), 7, true).is_none());
+    let me = Fmu::try_new(&crate::model_description::guid(), sys::fmi2Type_fmi2ModelExchange, true).expect("ME");
+    assert_eq!(me.inst().s.interface, Interface::ModelExchange);
     let guid = CString::new(crate::model_description::guid()).unwrap();
     let name = CString::new("x").unwrap();
     unsafe {
@@ -522,8 +524,8 @@ fn corrupted_state_bytes_are_rejected() {
     check(&longer, "wrong length");
     check(&good[..10], "shorter");
     let mut v = good.clone();
-    v[8] = 2;
-    check(&v, "format version 2");
+    v[8] = 3;
+    check(&v, "format version 3");
     let mut m = good.clone();
     m[0] = b'X';
     check(&m, "magic");
@@ -532,11 +534,31 @@ fn corrupted_state_bytes_are_rejected() {
     check(&c, "checksum");
     // a consistent checksum over an invalid field value
     let mut p = good.clone();
-    p[20] = 9; // phase
-    let n = p.len() - 8;
-    let sum = serialize::fnv1a64(&p[..n]);
-    p[n..].copy_from_slice(&sum.to_le_bytes());
-    check(&p, "phase 9");
+    let fix = |p: &mut Vec<u8>| {
+        let n = p.len() - 8;
+        let sum = serialize::fnv1a64(&p[..n]);
+        p[n..].copy_from_slice(&sum.to_le_bytes());
+    };
+    p[20] = 42; // phase
+    fix(&mut p);
+    check(&p, "phase 42");
+    // a Model Exchange phase in a Co-Simulation state, and an unknown interface
+    let mut q = good.clone();
+    q[20] = Phase::EventMode as u8;
+    fix(&mut q);
+    check(&q, "not a state of a Co-Simulation instance");
+    let mut q = good.clone();
+    q[21] = 5;
+    fix(&mut q);
+    check(&q, "interface 5");
+    // version 1 (no interface byte) is still read, as Co-Simulation
+    let mut v1 = good.clone();
+    v1.remove(21);
+    v1[8..12].copy_from_slice(&1u32.to_le_bytes());
+    let n = (v1.len() - 28) as u64;
+    v1[12..20].copy_from_slice(&n.to_le_bytes());
+    fix(&mut v1);
+    assert_eq!(serialize::deserialize(&v1).unwrap(), round);
 
     // an instance that failed to restore is in the error state but keeps its values
     let f = Fmu::new();
@@ -666,4 +688,483 @@ fn instances_are_independent_across_threads() {
     f.set_real(&[vr::P_S], &[7e4]);
     assert_eq!(run(&f, 0.0, 50), res[2]);
     assert_ne!(res[0], res[1]);
+}
+
+// ================================================================================================
+// Model Exchange
+// ================================================================================================
+
+const STATE_VRS: [u32; 4] = [vr::X, vr::V, vr::P1_STATE, vr::P2_STATE];
+const DER_VRS: [u32; 4] = [vr::DER_X, vr::DER_V, vr::DER_P1_STATE, vr::DER_P2_STATE];
+const INPUT_VRS: [u32; 3] = [vr::P_S, vr::P_O, vr::F_EXT];
+
+impl Fmu {
+    fn me() -> Self {
+        Self::try_new(&crate::model_description::guid(), sys::fmi2Type_fmi2ModelExchange, true).expect("instantiate ME")
+    }
+
+    /// setup, initialization with `reals` set, exit, first fmi2NewDiscreteStates, continuous-time mode.
+    fn me_init(&self, reals: &[(u32, f64)], bools: &[(u32, bool)]) -> sys::fmi2EventInfo {
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(self.c), OK);
+            for &(r, b) in bools {
+                let v = b as fmi2Boolean;
+                assert_eq!(fmi2SetBoolean(self.c, &r, 1, &v), OK, "{}", self.last_error());
+            }
+            for &(r, x) in reals {
+                assert_eq!(self.set_real(&[r], &[x]), OK, "{}", self.last_error());
+            }
+            assert_eq!(fmi2ExitInitializationMode(self.c), OK, "{}", self.last_error());
+            assert_eq!(self.phase(), Phase::EventMode);
+            let info = self.nds();
+            assert_eq!(fmi2EnterContinuousTimeMode(self.c), OK);
+            info
+        }
+    }
+
+    fn nds(&self) -> sys::fmi2EventInfo {
+        let mut info = sys::fmi2EventInfo {
+            newDiscreteStatesNeeded: 7,
+            terminateSimulation: 7,
+            nominalsOfContinuousStatesChanged: 7,
+            valuesOfContinuousStatesChanged: 7,
+            nextEventTimeDefined: 7,
+            nextEventTime: 7.0,
+        };
+        assert_eq!(unsafe { fmi2NewDiscreteStates(self.c, &mut info) }, OK, "{}", self.last_error());
+        assert_eq!((info.newDiscreteStatesNeeded, info.terminateSimulation, info.nextEventTimeDefined), (0, 0, 0));
+        assert_eq!(info.nominalsOfContinuousStatesChanged, 0);
+        info
+    }
+
+    /// enterEventMode, newDiscreteStates, enterContinuousTimeMode.
+    fn event(&self) -> sys::fmi2EventInfo {
+        unsafe {
+            assert_eq!(fmi2EnterEventMode(self.c), OK);
+            let info = self.nds();
+            assert_eq!(fmi2EnterContinuousTimeMode(self.c), OK);
+            info
+        }
+    }
+
+    fn vec4(&self, f: unsafe extern "C" fn(fmi2Component, *mut fmi2Real, usize) -> fmi2Status) -> [f64; 4] {
+        let mut x = [f64::NAN; 4];
+        assert_eq!(unsafe { f(self.c, x.as_mut_ptr(), 4) }, OK, "{}", self.last_error());
+        x
+    }
+    fn states(&self) -> [f64; 4] {
+        self.vec4(fmi2GetContinuousStates)
+    }
+    fn ders(&self) -> [f64; 4] {
+        self.vec4(fmi2GetDerivatives)
+    }
+    fn indicators(&self) -> [f64; 4] {
+        self.vec4(fmi2GetEventIndicators)
+    }
+    fn set_states(&self, x: [f64; 4]) -> fmi2Status {
+        unsafe { fmi2SetContinuousStates(self.c, x.as_ptr(), 4) }
+    }
+    fn mode(&self) -> i32 {
+        let mut m = 99;
+        assert_eq!(unsafe { fmi2GetInteger(self.c, &vr::MODE, 1, &mut m) }, OK);
+        m
+    }
+    fn dd(&self, unknowns: &[u32], knowns: &[u32], seed: &[f64]) -> (fmi2Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; unknowns.len()];
+        let s = unsafe {
+            fmi2GetDirectionalDerivative(
+                self.c,
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        };
+        (s, out)
+    }
+    fn events(&self) -> Vec<String> {
+        self.messages().into_iter().filter(|m| m.1 == "logEvents").map(|m| m.2).collect()
+    }
+}
+
+/// Classical RK4 through the C API with event detection on a fixed grid (a minimal ME master):
+/// at a sign change of an indicator the step is bisected to 1e-13 s, then the event is handled.
+fn me_integrate(f: &Fmu, t0: f64, t1: f64, h: f64) -> (f64, usize) {
+    let deriv = |t: f64, x: [f64; 4]| {
+        assert_eq!(unsafe { fmi2SetTime(f.c, t) }, OK);
+        assert_eq!(f.set_states(x), OK);
+        f.ders()
+    };
+    let rk4 = |t: f64, x: [f64; 4], h: f64| {
+        let add = |a: [f64; 4], b: [f64; 4], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2], a[3] + s * b[3]];
+        let k1 = deriv(t, x);
+        let k2 = deriv(t + h / 2.0, add(x, k1, h / 2.0));
+        let k3 = deriv(t + h / 2.0, add(x, k2, h / 2.0));
+        let k4 = deriv(t + h, add(x, k3, h));
+        let mut y = x;
+        for i in 0..4 {
+            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        y
+    };
+    let mut t = t0;
+    let mut events = 0;
+    while t < t1 - 1e-15 {
+        let x = f.states();
+        let g0 = f.indicators();
+        let hh = h.min(t1 - t);
+        let y = rk4(t, x, hh);
+        assert_eq!(unsafe { fmi2SetTime(f.c, t + hh) }, OK);
+        f.set_states(y);
+        let g1 = f.indicators();
+        if (0..4).any(|i| g0[i] > 0.0 && g1[i] <= 0.0) {
+            let (mut a, mut b) = (0.0, hh);
+            while b - a > 1e-13 {
+                let m = 0.5 * (a + b);
+                f.set_states(rk4(t, x, m));
+                unsafe { fmi2SetTime(f.c, t + m) };
+                let g = f.indicators();
+                if (0..4).any(|i| g0[i] > 0.0 && g[i] <= 0.0) {
+                    b = m
+                } else {
+                    a = m
+                }
+            }
+            unsafe { fmi2SetTime(f.c, t + b) };
+            f.set_states(rk4(t, x, b));
+            f.event();
+            events += 1;
+            t += b;
+        } else {
+            t += hh;
+        }
+    }
+    (t, events)
+}
+
+#[test]
+fn me_life_cycle_and_values() {
+    let f = Fmu::me();
+    assert_eq!(f.phase(), Phase::Instantiated);
+    // nominals are available before initialization: positions and velocities ~0.1, pressures 1e5
+    assert_eq!(f.vec4(fmi2GetNominalsOfContinuousStates), [0.1, 0.1, 1e5, 1e5]);
+    let info = f.me_init(&[(vr::P_S, 6.9e4)], &[]);
+    assert_eq!(info.valuesOfContinuousStatesChanged, 0);
+    assert_eq!(f.phase(), Phase::ContinuousTimeMode);
+    assert_eq!(f.mode(), 1, "the first fmi2NewDiscreteStates decides the breakaway");
+    assert_eq!(f.states(), [0.0, 0.0, 0.0, 0.0]);
+    let d = f.ders();
+    assert_eq!(d[0], 0.0);
+    assert!(d[1] > 0.0);
+    assert_eq!((d[2], d[3]), (0.0, 0.0), "incompressible: the pressure states are constants");
+    // the derivative variables and the pressure states are readable
+    let (s, v) = f.get_real(&[vr::DER_V, vr::P1_STATE, vr::P1]);
+    assert_eq!(s, OK);
+    assert_eq!(v[0], d[1]);
+    assert_eq!(v[1], 0.0);
+    assert!(v[2] > 0.0, "p1 is algebraic (incompressible), p1_state the constant p1_0");
+    // integrate to 0.3 s with RK4 and compare with Co-Simulation
+    let (t, events) = me_integrate(&f, 0.0, 0.3, 1e-4);
+    assert_eq!(events, 0);
+    let cs = Fmu::new();
+    cs.init(0.0, None);
+    cs.set_real(&[vr::P_S], &[6.9e4]);
+    for k in 0..300 {
+        assert_eq!(cs.step(k as f64 * 1e-3, 1e-3), OK);
+    }
+    let (vm, vc) = (f.real(vr::V), cs.real(vr::V));
+    assert!((vm - vc).abs() < 1e-9 * vc, "ME {vm} vs CS {vc} at t = {t}");
+    assert!((f.real(vr::X) - cs.real(vr::X)).abs() < 1e-9);
+    assert!((f.inst().time() - 0.3).abs() < 1e-12);
+    unsafe {
+        assert_eq!(fmi2Terminate(f.c), OK);
+        assert_eq!(f.phase(), Phase::Terminated);
+        assert_eq!(fmi2Reset(f.c), OK);
+    }
+    assert_eq!(f.inst().s, instance::LayerState::initial_for(Interface::ModelExchange));
+}
+
+#[test]
+fn me_illegal_calls_and_arguments() {
+    let f = Fmu::me();
+    let mut x = [0.0; 4];
+    unsafe {
+        // ME functions before initialization
+        assert_eq!(fmi2GetDerivatives(f.c, x.as_mut_ptr(), 4), ERROR);
+        assert!(f.last_error().contains("fmi2GetDerivatives is not allowed in state instantiated (FMI 2.0 Model Exchange"), "{}", f.last_error());
+        assert_eq!(fmi2Reset(f.c), OK);
+        assert_eq!(fmi2SetTime(f.c, 0.0), ERROR);
+        assert_eq!(fmi2Reset(f.c), OK);
+        // Co-Simulation functions on an ME instance, and vice versa
+        f.me_init(&[], &[]);
+        assert_eq!(fmi2DoStep(f.c, 0.0, 1e-3, 1), ERROR);
+        assert!(f.last_error().contains("fmi2DoStep is a Co-Simulation function, but this instance was instantiated for Model Exchange"), "{}", f.last_error());
+    }
+    let cs = Fmu::new();
+    cs.init(0.0, None);
+    assert_eq!(unsafe { fmi2SetTime(cs.c, 0.0) }, ERROR);
+    assert!(cs.last_error().contains("is a Model Exchange function"), "{}", cs.last_error());
+
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    let one = 1 as fmi2Boolean;
+    let d = 0.1;
+    unsafe {
+        // wrong sizes, NULL, NaN
+        assert_eq!(fmi2GetContinuousStates(f.c, x.as_mut_ptr(), 2), ERROR);
+        assert!(f.last_error().contains("nx = 2, but this FMU has 4"), "{}", f.last_error());
+    }
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    unsafe {
+        assert_eq!(fmi2GetEventIndicators(f.c, x.as_mut_ptr(), 3), ERROR);
+        assert!(f.last_error().contains("ni = 3, but this FMU has 4 (numberOfEventIndicators)"), "{}", f.last_error());
+    }
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    assert_eq!(f.set_states([0.0, f64::NAN, 0.0, 0.0]), ERROR);
+    assert!(f.last_error().contains("state v = NaN"), "{}", f.last_error());
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    assert_eq!(unsafe { fmi2SetContinuousStates(f.c, std::ptr::null(), 4) }, ERROR);
+    assert!(f.last_error().contains("argument x is NULL"));
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    assert_eq!(unsafe { fmi2NewDiscreteStates(f.c, std::ptr::null_mut()) }, ERROR, "not in continuousTimeMode");
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    unsafe {
+        // continuous-time mode: only inputs may be set, no Integer/Boolean at all
+        assert_eq!(f.set_real(&[vr::P_S], &[1.0]), OK);
+        assert_eq!(fmi2SetBoolean(f.c, &vr::END_STOPS, 1, &one), ERROR);
+    }
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    assert_eq!(f.set_real(&[vr::C], &[d]), ERROR);
+    assert!(f.last_error().contains("in continuousTimeMode only inputs"), "{}", f.last_error());
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    unsafe {
+        // tunable parameters in event mode; SetContinuousStates is not allowed there
+        assert_eq!(fmi2EnterEventMode(f.c), OK);
+        assert_eq!(f.set_real(&[vr::C], &[d]), OK);
+        assert_eq!(f.set_states([0.0; 4]), ERROR);
+    }
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    unsafe {
+        let mut a = 7;
+        let mut b = 7;
+        assert_eq!(fmi2CompletedIntegratorStep(f.c, 1, &mut a, &mut b), OK);
+        assert_eq!((a, b), (0, 0));
+        assert_eq!(fmi2CompletedIntegratorStep(f.c, 1, std::ptr::null_mut(), &mut b), ERROR);
+    }
+    let f = Fmu::me();
+    f.me_init(&[], &[]);
+    assert_eq!(unsafe { fmi2SetTime(f.c, f64::INFINITY) }, ERROR);
+}
+
+#[test]
+fn me_stuck_piston_is_exactly_still_and_breaks_away_in_event_mode() {
+    let f = Fmu::me();
+    f.me_init(&[(vr::P_S, 1e4), (vr::X0, 0.01)], &[]);
+    assert_eq!(f.mode(), 0, "1e4 Pa is below dps_min");
+    let d = f.ders();
+    assert_eq!((d[0], d[1]), (0.0, 0.0));
+    let g = f.indicators();
+    assert!(g[1] > 0.0 && g[2] > 0.0 && g[0] == 1.0 && g[3] == 1.0, "{g:?}");
+    let (t, events) = me_integrate(&f, 0.0, 0.05, 1e-3);
+    assert_eq!(events, 0);
+    assert_eq!(f.states()[..2], [0.01, 0.0]);
+    assert!((t - 0.05).abs() < 1e-12);
+    // an input set in continuous-time mode does not change the mode; the indicator shows the event
+    f.set_real(&[vr::P_S], &[6.9e4]);
+    assert_eq!(f.mode(), 0);
+    assert!(f.indicators()[1] < 0.0);
+    f.clear();
+    let info = f.event();
+    assert_eq!(info.valuesOfContinuousStatesChanged, 0);
+    assert_eq!(f.mode(), 1);
+    let ev = f.events();
+    assert_eq!(ev.len(), 1, "{ev:?}");
+    assert!(ev[0].contains("mode 0 -> 1") && ev[0].contains("t = 0.05"), "{}", ev[0]);
+    assert!(f.indicators()[0] == 0.0 && f.ders()[1] > 0.0);
+    // a second update finds nothing due (no spurious velocity-zero event at v = 0)
+    f.clear();
+    assert_eq!(f.event().valuesOfContinuousStatesChanged, 0);
+    assert!(f.events().is_empty(), "{:?}", f.events());
+}
+
+#[test]
+fn me_velocity_zero_sticks_or_reverses_once() {
+    for (p_s, mode_after) in [(0.0, 0), (-6.9e4, -1)] {
+        let f = Fmu::me();
+        f.me_init(&[(vr::P_S, p_s), (vr::V0, 0.05)], &[]);
+        assert_eq!(f.mode(), 1);
+        f.clear();
+        let (_, events) = me_integrate(&f, 0.0, 0.2, 1e-4);
+        let ev = f.events();
+        assert!(events >= 1 && ev.len() == events, "{ev:?}");
+        assert!(ev[0].contains("velocity zero crossing") && ev[0].contains(&format!("mode 1 -> {mode_after}")), "{ev:?}");
+        if mode_after == 0 {
+            assert_eq!(events, 1);
+            assert_eq!(f.states()[1], 0.0);
+            assert_eq!(f.ders()[..2], [0.0, 0.0]);
+        } else {
+            assert!(f.states()[1] < 0.0);
+            assert!(!ev.iter().any(|e| e.contains("mode -1 -> -1")), "{ev:?}");
+        }
+    }
+}
+
+#[test]
+fn me_end_stop_sets_position_and_velocity() {
+    let f = Fmu::me();
+    f.me_init(&[(vr::F_EXT, 50.0), (vr::X0, 0.0999), (vr::V0, 0.05)], &[(vr::END_STOPS, true)]);
+    assert_eq!(f.mode(), 1);
+    assert_eq!(f.set_states([0.1 + 1e-9, 0.05, 0.0, 0.0]), OK);
+    assert!(f.indicators()[3] < 0.0);
+    f.clear();
+    let info = f.event();
+    assert_eq!(info.valuesOfContinuousStatesChanged, 1);
+    assert_eq!(f.states()[..2], [0.1, 0.0]);
+    assert_eq!(f.mode(), 0);
+    assert!(f.events()[0].contains("end stop reached") && f.events()[0].contains("upper end stop"), "{:?}", f.events());
+    assert_eq!(f.ders()[..2], [0.0, 0.0]);
+    assert_eq!(f.indicators()[1], 1.0, "pushing into the upper stop cannot break away forward");
+}
+
+/// Directional derivatives through fmi2GetDirectionalDerivative against central differences of
+/// fmi2GetDerivatives and fmi2GetReal, every state and input seed, in every mode.
+#[test]
+fn me_directional_derivatives_match_finite_differences() {
+    let outs: Vec<u32> = DER_VRS.iter().chain(OUTS.iter()).copied().collect();
+    let cases: [(&str, bool, f64, f64, f64, [f64; 4]); 5] = [
+        ("sliding forward", false, 6.9e4, 0.01, 0.0, [0.01, 0.05, 0.0, 0.0]),
+        ("sliding backward", false, -6.9e4, 0.0, 0.0, [0.01, -0.05, 0.0, 0.0]),
+        ("stuck", false, 1e4, 0.0, 0.0, [0.01, 0.0, 0.0, 0.0]),
+        ("compressible sliding", true, 6.9e4, 0.0, 0.0, [0.01, 0.05, 4e4, 2e4]),
+        ("compressible at the stop", true, 6.9e4, 0.1, 0.0, [0.1, 0.0, 4e4, 2e4]),
+    ];
+    for (label, compressible, p_s, x0, _, st) in cases {
+        let f = Fmu::me();
+        let v0 = st[1];
+        f.me_init(
+            &[(vr::P_S, p_s), (vr::X0, x0), (vr::V0, v0), (vr::P1_0, st[2]), (vr::P2_0, st[3]), (vr::K_O, 300.0), (vr::C, 5.0), (vr::F_EXT, -3.0)],
+            &[(vr::COMPRESSIBLE, compressible)],
+        );
+        assert_eq!(f.set_states(st), OK);
+        let mode = f.mode();
+        let eval = |x: [f64; 4], u: [f64; 3]| {
+            f.set_states(x);
+            assert_eq!(f.set_real(&INPUT_VRS, &u), OK);
+            let (s, v) = f.get_real(&outs[4..]);
+            assert_eq!(s, OK);
+            let mut r = f.ders().to_vec();
+            r.extend(v);
+            r
+        };
+        let u0 = [p_s, 0.0, -3.0];
+        let knowns: Vec<u32> = STATE_VRS.iter().chain(INPUT_VRS.iter()).copied().collect();
+        for (k, &known) in knowns.iter().enumerate() {
+            let (s, dd) = f.dd(&outs, &[known], &[1.0]);
+            assert_eq!(s, OK, "{}", f.last_error());
+            let h = [1e-7, 1e-7, 1e-2, 1e-2, 1e-2, 1e-2, 1e-5][k];
+            let (mut xp, mut xm, mut up, mut um) = (st, st, u0, u0);
+            if k < 4 {
+                xp[k] += h;
+                xm[k] -= h;
+            } else {
+                up[k - 4] += h;
+                um[k - 4] -= h;
+            }
+            let (fp, fm) = (eval(xp, up), eval(xm, um));
+            eval(st, u0);
+            for (i, &o) in outs.iter().enumerate() {
+                let fd = (fp[i] - fm[i]) / (2.0 * h);
+                let tol = 1e-6 * (fd.abs() + dd[i].abs()) + 1e-9;
+                assert!((fd - dd[i]).abs() <= tol, "{label} (mode {mode}): d {}/d {} = {} vs fd {fd}", crate::variables::by_vr(o).unwrap().name, crate::variables::by_vr(known).unwrap().name, dd[i]);
+            }
+        }
+        // several knowns at once: the sum of the single seeds
+        let (_, a) = f.dd(&outs, &[vr::V, vr::P_S], &[2.0, 3.0]);
+        let (_, b) = f.dd(&outs, &[vr::V], &[2.0]);
+        let (_, c) = f.dd(&outs, &[vr::P_S], &[3.0]);
+        for i in 0..outs.len() {
+            assert!((a[i] - b[i] - c[i]).abs() <= 1e-12 * (a[i].abs() + 1.0));
+        }
+        if label == "stuck" {
+            assert_eq!(mode, 0);
+            let (_, d) = f.dd(&[vr::DER_X, vr::DER_V, vr::V], &[vr::X, vr::V, vr::P_S], &[1.0, 1.0, 1.0]);
+            assert_eq!(d, [0.0, 0.0, 0.0], "stuck: nothing moves whatever the seed");
+        }
+    }
+}
+
+#[test]
+fn directional_derivative_references_are_checked() {
+    let f = Fmu::me();
+    f.me_init(&[(vr::P_S, 6.9e4)], &[]);
+    assert_eq!(f.dd(&[vr::P_S], &[vr::X], &[1.0]).0, ERROR);
+    assert!(f.last_error().contains("unknown p_s (vr 0) is neither a real output nor a state derivative"), "{}", f.last_error());
+    let f = Fmu::me();
+    f.me_init(&[(vr::P_S, 6.9e4)], &[]);
+    assert_eq!(f.dd(&[vr::V], &[vr::M], &[1.0]).0, ERROR);
+    assert!(f.last_error().contains("known M (vr 200) is not an input or a continuous state"), "{}", f.last_error());
+    let f = Fmu::me();
+    f.me_init(&[(vr::P_S, 6.9e4)], &[]);
+    assert_eq!(f.dd(&[vr::MODE], &[vr::X], &[1.0]).0, ERROR, "mode is an Integer");
+    let f = Fmu::me();
+    f.me_init(&[(vr::P_S, 6.9e4)], &[]);
+    assert_eq!(f.dd(&[vr::V], &[vr::X], &[f64::NAN]).0, ERROR);
+    // Co-Simulation: outputs with respect to inputs; states are not knowns there
+    let cs = Fmu::new();
+    cs.init(0.0, None);
+    cs.set_real(&[vr::P_S], &[6.9e4]);
+    for k in 0..50 {
+        assert_eq!(cs.step(k as f64 * 1e-3, 1e-3), OK);
+    }
+    let (s, d) = cs.dd(&[vr::P1, vr::V, vr::A], &[vr::P_S], &[1.0]);
+    assert_eq!(s, OK, "{}", cs.last_error());
+    let p = cs.inst().model.as_ref().unwrap().resolved().clone();
+    assert_eq!(d[1], 0.0);
+    assert!((d[0] - (1.0 - p.r1 * p.g_l / p.alpha)).abs() < 1e-12, "{d:?}");
+    assert!(d[2] > 0.0);
+    assert_eq!(cs.dd(&[vr::V], &[vr::X], &[1.0]).0, ERROR);
+    assert!(cs.last_error().contains("known x (vr 100) is not an input (Co-Simulation instance)"), "{}", cs.last_error());
+    // in initialization mode too
+    let f = Fmu::me();
+    unsafe {
+        fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0);
+        fmi2EnterInitializationMode(f.c);
+    }
+    assert_eq!(f.dd(&[vr::DER_V], &[vr::P_S], &[1.0]).0, OK);
+}
+
+#[test]
+fn me_fmu_state_round_trips_and_is_not_cross_restored() {
+    let f = Fmu::me();
+    f.me_init(&[(vr::P_S, 6.9e4)], &[(vr::COMPRESSIBLE, true)]);
+    me_integrate(&f, 0.0, 0.01, 1e-5);
+    let bytes = f.save_bytes();
+    let s0 = (f.states(), f.ders(), f.mode(), f.inst().time());
+    let round = serialize::deserialize(&bytes).unwrap();
+    assert_eq!(round.layer.interface, Interface::ModelExchange);
+    assert_eq!(round.layer.phase, Phase::ContinuousTimeMode);
+    assert_eq!(serialize::serialize(&round), bytes);
+    // continue in a fresh ME instance: identical values
+    let g = Fmu::me();
+    assert_eq!(g.load_bytes(&bytes), OK, "{}", g.last_error());
+    assert_eq!(g.phase(), Phase::ContinuousTimeMode);
+    assert_eq!((g.states(), g.ders(), g.mode(), g.inst().time()), s0);
+    me_integrate(&f, 0.01, 0.02, 1e-5);
+    me_integrate(&g, 0.01, 0.02, 1e-5);
+    assert_eq!(f.states(), g.states());
+    // not into a Co-Simulation instance
+    let cs = Fmu::new();
+    assert_eq!(cs.load_bytes(&bytes), ERROR);
+    assert!(cs.last_error().contains("saved by a Model Exchange instance and cannot be restored into a Co-Simulation instance"), "{}", cs.last_error());
 }

@@ -61,8 +61,9 @@ def test_capabilities_declared(fmu):
     assert cs.maxOutputDerivativeOrder == 1
     assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
     assert not cs.canRunAsynchronuously
-    assert not cs.providesDirectionalDerivative
-    assert fmu.md.modelExchange is None
+    assert cs.providesDirectionalDerivative
+    # Model Exchange is declared too (same binary); tested in test_me.py
+    assert fmu.md.modelExchange is not None and fmu.md.modelExchange.modelIdentifier == cs.modelIdentifier
     assert [c for c in fmu.md.logCategories] == ["logEvents", "logStatusWarning", "logStatusError", "logAll"] or [
         c.name for c in fmu.md.logCategories
     ] == ["logEvents", "logStatusWarning", "logStatusError", "logAll"]

@@ -1,0 +1,83 @@
+//! A master's inner loop through the C API (fmi2SetReal inputs, fmi2DoStep, fmi2GetReal and
+//! fmi2GetInteger outputs) allocates nothing once running, with logging off, for both
+//! the incompressible and the compressible model.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::ffi::{c_char, c_void, CString};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use fmi_sys::fmi2 as sys;
+use hydraulic_actuator::fmi::*;
+use hydraulic_actuator::variables::vr;
+
+struct Counting;
+static ALLOCS: AtomicU64 = AtomicU64::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+unsafe extern "C" fn quiet_logger(_: *mut c_void, _: sys::fmi2String, _: sys::fmi2Status, _: sys::fmi2String, _: sys::fmi2String) {}
+
+#[test]
+fn do_step_loop_allocates_nothing() {
+    type Fixed = unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String);
+    // SAFETY: the logger is never called with logging off; its first five arguments match.
+    let logger: sys::fmi2CallbackLogger = unsafe {
+        Some(std::mem::transmute::<Fixed, unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String, ...)>(quiet_logger))
+    };
+    let callbacks = sys::fmi2CallbackFunctions {
+        logger,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let name = CString::new("no_alloc").unwrap();
+    let guid = CString::new(hydraulic_actuator::model_description::guid()).unwrap();
+    for compressible in [0, 1] {
+        unsafe {
+            let c = fmi2Instantiate(name.as_ptr() as *const c_char, sys::fmi2Type_fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);
+            assert!(!c.is_null());
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
+            assert_eq!(fmi2SetBoolean(c, &vr::COMPRESSIBLE, 1, &compressible), 0);
+            assert_eq!(fmi2EnterInitializationMode(c), 0);
+            assert_eq!(fmi2ExitInitializationMode(c), 0);
+            let outs = [vr::X, vr::V, vr::A, vr::P1, vr::P2, vr::Q1, vr::Q2, vr::Q_L, vr::F_T, vr::F_E, vr::F_S, vr::F_P];
+            let mut y = [0.0; 12];
+            let mut mode = 0;
+            let mut run = |k: usize| {
+                let t = k as f64 * 1e-3;
+                let p_s = 6.9e4 * (std::f64::consts::PI * t).sin();
+                assert_eq!(fmi2SetReal(c, &vr::P_S, 1, &p_s), 0);
+                assert_eq!(fmi2DoStep(c, t, 1e-3, 1), 0);
+                assert_eq!(fmi2GetReal(c, outs.as_ptr(), outs.len(), y.as_mut_ptr()), 0);
+                assert_eq!(fmi2GetInteger(c, &vr::MODE, 1, &mut mode), 0);
+            };
+            for k in 0..10 {
+                run(k);
+            }
+            let before = ALLOCS.load(Ordering::SeqCst);
+            for k in 10..3000 {
+                run(k);
+            }
+            let after = ALLOCS.load(Ordering::SeqCst);
+            assert!(y.iter().all(|v| v.is_finite()));
+            assert_eq!(after - before, 0, "compressible = {compressible}: {} allocations in 2990 steps", after - before);
+            fmi2FreeInstance(c);
+        }
+    }
+}
