@@ -11,14 +11,14 @@ use quick_xml::{Reader, XmlVersion};
 fn committed() -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/modelDescription.xml");
     std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{path}: {e}; run `cargo run --example write_model_description`"))
+        .unwrap_or_else(|e| panic!("{path}: {e}; run `cargo xtask md`"))
 }
 
 #[test]
 fn committed_file_is_up_to_date() {
     assert!(
         committed() == model_description_xml(&guid()),
-        "modelDescription/modelDescription.xml is stale: run `cargo run --example write_model_description`"
+        "modelDescription/modelDescription.xml is stale: run `cargo xtask md`"
     );
 }
 

@@ -946,30 +946,9 @@ impl Instance {
             Ok(_) => {
                 self.flush_events();
                 self.s.last_successful_time = reached;
-                let o = self.model.as_ref().expect("model").outputs();
-                let mut low = Vec::new();
-                if o.p1 < VACUUM_GAUGE {
-                    low.push(format!("p1 = {} Pa", o.p1));
-                }
-                if o.p2 < VACUUM_GAUGE {
-                    low.push(format!("p2 = {} Pa", o.p2));
-                }
-                if low.is_empty() {
-                    self.s.last_step_status = StepStatus::Ok;
-                    Ok(Status::Ok)
-                } else {
-                    self.log.log(
-                        sys::fmi2Status_fmi2Warning,
-                        LogCat::StatusWarning,
-                        &format!(
-                            "fmi2DoStep: at t = {reached} s chamber pressure {} is below absolute vacuum \
-                             ({VACUUM_GAUGE} Pa gauge); cavitation is not modelled",
-                            low.join(" and ")
-                        ),
-                    );
-                    self.s.last_step_status = StepStatus::Warning;
-                    Ok(Status::Warning)
-                }
+                let status = self.vacuum_check("fmi2DoStep");
+                self.s.last_step_status = if status == Status::Ok { StepStatus::Ok } else { StepStatus::Warning };
+                Ok(status)
             }
             Err(e @ (model::ModelError::StepLimit { .. } | model::ModelError::Solver { .. })) => {
                 self.flush_events();
@@ -1002,6 +981,32 @@ impl Instance {
 
     /// fmi2NewDiscreteStates: apply the due transitions; returns valuesOfContinuousStatesChanged.
     /// The update iterates to a fixed point itself, so newDiscreteStatesNeeded is always false.
+    /// Warn (logStatusWarning, fmi2Warning) when a chamber pressure is below absolute vacuum:
+    /// cavitation is not modelled. Allocates only when it warns.
+    pub fn vacuum_check(&mut self, func: &str) -> Status {
+        let Some(m) = self.model.as_ref() else { return Status::Ok };
+        let o = m.outputs();
+        if o.p1 >= VACUUM_GAUGE && o.p2 >= VACUUM_GAUGE {
+            return Status::Ok;
+        }
+        let low: Vec<String> = [("p1", o.p1), ("p2", o.p2)]
+            .iter()
+            .filter(|(_, p)| *p < VACUUM_GAUGE)
+            .map(|(n, p)| format!("{n} = {p} Pa"))
+            .collect();
+        let t = self.s.start_time + m.time();
+        self.log.log(
+            sys::fmi2Status_fmi2Warning,
+            LogCat::StatusWarning,
+            &format!(
+                "{func}: at t = {t} s chamber pressure {} is below absolute vacuum ({VACUUM_GAUGE} Pa gauge); \
+                 cavitation is not modelled",
+                low.join(" and ")
+            ),
+        );
+        Status::Warning
+    }
+
     pub fn new_discrete_states(&mut self) -> FmiResult<bool> {
         let changed = self.me_model().me_event_update();
         self.flush_events();

@@ -786,7 +786,7 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
         F,
         allowed::COMPLETED_INTEGRATOR_STEP,
         || format!("noSetFMUStatePriorToCurrentPoint = {noSetFMUStatePriorToCurrentPoint}"),
-        |_| {
+        |i| {
             if enterEventMode.is_null() {
                 return Err(FmiError::NullPointer { func: F, arg: "enterEventMode" });
             }
@@ -796,7 +796,7 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
             // No step events: every event is a state event (indicators) or an input change.
             *enterEventMode = 0;
             *terminateSimulation = 0;
-            Ok(Status::Ok)
+            Ok(i.vacuum_check(F))
         },
     )
 }

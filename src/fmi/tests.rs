@@ -1168,3 +1168,21 @@ fn me_fmu_state_round_trips_and_is_not_cross_restored() {
     assert_eq!(cs.load_bytes(&bytes), ERROR);
     assert!(cs.last_error().contains("saved by a Model Exchange instance and cannot be restored into a Co-Simulation instance"), "{}", cs.last_error());
 }
+
+#[test]
+fn me_vacuum_warning_at_completed_integrator_step() {
+    let f = Fmu::me();
+    f.me_init(&[(vr::P_S, -4e5)], &[]);
+    f.clear();
+    let (mut enter, mut term) = (1, 1);
+    assert_eq!(unsafe { fmi2CompletedIntegratorStep(f.c, 1, &mut enter, &mut term) }, WARNING);
+    assert_eq!((enter, term), (0, 0));
+    let w: Vec<Msg> = f.messages().into_iter().filter(|m| m.1 == "logStatusWarning").collect();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].2.contains("fmi2CompletedIntegratorStep") && w[0].2.contains("below absolute vacuum"), "{}", w[0].2);
+    assert_eq!(f.phase(), Phase::ContinuousTimeMode);
+    // Normal pressures: no warning.
+    let g = Fmu::me();
+    g.me_init(&[(vr::P_S, 6.9e4)], &[]);
+    assert_eq!(unsafe { fmi2CompletedIntegratorStep(g.c, 1, &mut enter, &mut term) }, OK);
+}
