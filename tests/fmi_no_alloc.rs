@@ -2,33 +2,16 @@
 //! fmi2GetInteger outputs) allocates nothing once running, with logging off, for both
 //! the incompressible and the compressible model.
 
-use std::alloc::{GlobalAlloc, Layout, System};
+mod common;
+
 use std::ffi::{c_char, c_void, CString};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use fmi_sys::fmi2 as sys;
 use hydraulic_actuator::fmi::*;
 use hydraulic_actuator::variables::vr;
 
-struct Counting;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: common::Counting = common::Counting;
 
 unsafe extern "C" fn quiet_logger(_: *mut c_void, _: sys::fmi2String, _: sys::fmi2Status, _: sys::fmi2String, _: sys::fmi2String) {}
 
@@ -70,11 +53,11 @@ fn do_step_loop_allocates_nothing() {
             for k in 0..10 {
                 run(k);
             }
-            let before = ALLOCS.load(Ordering::SeqCst);
+            let before = common::allocations();
             for k in 10..3000 {
                 run(k);
             }
-            let after = ALLOCS.load(Ordering::SeqCst);
+            let after = common::allocations();
             assert!(y.iter().all(|v| v.is_finite()));
             assert_eq!(after - before, 0, "compressible = {compressible}: {} allocations in 2990 steps", after - before);
             fmi2FreeInstance(c);

@@ -2,30 +2,12 @@
 //! counted by a global allocator wrapper. One test function, so no other test thread allocates
 //! while we count.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicU64, Ordering};
+mod common;
 
 use hydraulic_actuator::model::{Actuator, Inputs, Params};
 
-struct Counting;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: common::Counting = common::Counting;
 
 #[test]
 fn advance_never_allocates_after_the_first_call() {
@@ -38,7 +20,7 @@ fn advance_never_allocates_after_the_first_call() {
         let mut a = Actuator::new(p).unwrap();
         a.set_inputs(Inputs { p_s: 1.0, ..Default::default() }, Inputs::default()).unwrap();
         a.advance(1e-3).unwrap();
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = common::allocations();
         let mut events = 0;
         let mut sum = 0.0;
         for k in 1..4000 {
@@ -52,7 +34,7 @@ fn advance_never_allocates_after_the_first_call() {
             let _ = a.snapshot();
             a.clear_events();
         }
-        let after = ALLOCS.load(Ordering::SeqCst);
+        let after = common::allocations();
         events += a.counters().events;
         assert!(events >= 4, "{name}: only {events} events: not all paths exercised");
         assert!(sum.is_finite());
