@@ -279,7 +279,7 @@ unsafe fn storm(ty: sys::fmi2Type, seed: u64, calls: usize) {
 #[test]
 fn random_call_storms_never_crash() {
     // Unoptimised builds (plain `cargo test`) take fewer storms to keep the suite quick.
-    let storms = if cfg!(debug_assertions) { 4 } else { 12 };
+    let storms: u64 = if cfg!(debug_assertions) { 4 } else { 12 };
     for seed in 1..=storms {
         let seed = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15);
         unsafe {
