@@ -242,7 +242,7 @@ unsafe fn storm(ty: sys::fmi2Type, seed: u64, calls: usize) {
             assert_eq!(fmi2Reset(c), OK, "Reset after {what} (seed {seed}, call {k})");
             assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
             assert_eq!(fmi2EnterInitializationMode(c), OK);
-            let u = [rng.real().max(-1e5).min(2e5), 0.0, 0.0];
+            let u = [rng.real().clamp(-1e5, 2e5), 0.0, 0.0];
             let inputs = [vr::P_S, vr::P_O, vr::F_EXT];
             let _ = fmi2SetReal(c, inputs.as_ptr(), 3, u.as_ptr());
             if fmi2ExitInitializationMode(c) != OK {

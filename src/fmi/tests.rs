@@ -1129,7 +1129,7 @@ fn directional_derivative_references_are_checked() {
     }
     let (s, d) = cs.dd(&[vr::P1, vr::V, vr::A], &[vr::P_S], &[1.0]);
     assert_eq!(s, OK, "{}", cs.last_error());
-    let p = cs.inst().model.as_ref().unwrap().resolved().clone();
+    let p = *cs.inst().model.as_ref().unwrap().resolved();
     assert_eq!(d[1], 0.0);
     assert!((d[0] - (1.0 - p.r1 * p.g_l / p.alpha)).abs() < 1e-12, "{d:?}");
     assert!(d[2] > 0.0);

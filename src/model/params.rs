@@ -1,6 +1,9 @@
 //! Parameters of the actuator (MODEL.md section 5), their validation, and the geometry route
 //! (MODEL.md section 1) that derives A_p, delta, gamma and G_L from the clearance geometry.
 
+// The rules are written as `!(value > 0.0)` on purpose: NaN fails them too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use core::f64::consts::PI;
 use core::fmt;
 
