@@ -21,7 +21,7 @@ use super::physics::{
     decide_from_rest, dp_of, evaluate, f_net, indicators, jacobian, Discrete, EventKind, InputTrack, Inputs,
     Outputs, State, N_INDICATORS,
 };
-use crate::solver::{Dopri5, Integrator, OdeSystem, Rodas4, StepError, Tolerances};
+use crate::solver::{Dopri5, Exprb32, Integrator, OdeSystem, Rodas4, StepError, Tolerances};
 
 /// Events closer together than this [s] count as one burst for the Zeno guard.
 pub const ZENO_DT: f64 = 1e-9;
@@ -210,6 +210,7 @@ pub struct Actuator {
     disc: Discrete,
     inputs: InputTrack,
     dopri: Dopri5<2>,
+    exprb: Exprb32<4>,
     rodas: Rodas4<4>,
     zeno_streak: u32,
     zeno_hold: bool,
@@ -270,6 +271,9 @@ enum Restart {
 enum Outcome {
     Reached(f64, State),
     Event(f64, State, EventKind),
+    /// An event lies in the step that ended at this time, and the integrator's dense output cannot
+    /// locate it: integrate the step again with one that can.
+    Redo(f64),
 }
 
 /// Find the time in (a, b] where g changes sign from positive (at a) to <= 0 (at b): Illinois
@@ -318,15 +322,15 @@ fn step_mode<I: Integrator<N>, const N: usize>(
     t: f64,
     t_end: f64,
     restart: Restart,
+    // Keep the step-size hint when the right-hand side changed (else choose the first step anew).
+    keep_hint: bool,
     zeno_hold: bool,
 ) -> Result<Outcome, StepError> {
     let sys = ModeSystem { p, d, u, base: st };
     match restart {
         Restart::No => {}
-        Restart::SameRhs if N == 2 => integ.reset_same_rhs(t, &pack::<N>(&st)),
-        // The implicit method restarts with an automatic first step, which follows the pressure
-        // transient that a held input's jump starts.
-        _ => integ.reset(t, &pack::<N>(&st), N == 2),
+        Restart::SameRhs => integ.reset_same_rhs(t, &pack::<N>(&st)),
+        Restart::Yes => integ.reset(t, &pack::<N>(&st), keep_hint),
     }
     let stuck = d.mode == 0;
     let fix = |mut s: State| {
@@ -347,6 +351,9 @@ fn step_mode<I: Integrator<N>, const N: usize>(
             continue;
         }
         if g1[i] < 0.0 {
+            if !integ.dense_is_accurate() {
+                return Ok(Outcome::Redo(t1));
+            }
             let te = if g0[i] <= 0.0 {
                 t
             } else {
@@ -383,6 +390,7 @@ impl Actuator {
             disc: Discrete::default(),
             inputs: InputTrack::default(),
             dopri: Dopri5::new(Self::tol2(&p)),
+            exprb: Exprb32::new(Self::tol4(&p)),
             rodas: Rodas4::new(Self::tol4(&p)),
             zeno_streak: 0,
             zeno_hold: false,
@@ -435,6 +443,7 @@ impl Actuator {
         self.params = params;
         self.p = p;
         self.dopri.set_tolerances(Self::tol2(&p));
+        self.exprb.set_tolerances(Self::tol4(&p));
         self.rodas.set_tolerances(Self::tol4(&p));
         self.restart = true;
         self.rhs_changed = true;
@@ -519,6 +528,11 @@ impl Actuator {
         self.settle();
         // Restart at every call: the integrator's memory is then fully described by its step hint.
         self.restart = true;
+        // Compressible: EXPRB32 (exact on the linear, stiff pressure dynamics, so the transient of
+        // a held input's jump costs nothing) steps; a step that contains an event is integrated
+        // again with RODAS, whose dense output locates it.
+        let mut rodas_until = f64::NEG_INFINITY;
+        let mut on_rodas = false;
         while self.t < t_end {
             if self.disc.mode == 0 && !self.p.compressible && (self.inputs.is_constant() || self.zeno_hold) {
                 // Nothing can move and no event can occur: x frozen, v = a = 0.
@@ -536,15 +550,30 @@ impl Actuator {
                 (true, true) => Restart::Yes,
             };
             rep.steps += 1;
-            let outcome = if self.p.compressible {
+            let outcome = if self.p.compressible && self.t < rodas_until {
+                let restart = if on_rodas { restart } else { Restart::Yes };
+                on_rodas = true;
                 let before = self.rodas.stats();
-                let r = step_mode(&mut self.rodas, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, self.zeno_hold);
+                let t_max = rodas_until.min(t_end);
+                // RODAS restarts with an automatic first step, which follows the pressure transient
+                // that a held input's jump starts.
+                let r = step_mode(&mut self.rodas, &self.p, self.disc, &self.inputs, self.st, self.t, t_max, restart, false, self.zeno_hold);
                 let after = self.rodas.stats();
+                self.count(before, after);
+                r
+            } else if self.p.compressible {
+                let restart = if on_rodas { Restart::Yes } else { restart };
+                on_rodas = false;
+                let before = self.exprb.stats();
+                // After an input change the first step is chosen anew: it starts in the pressure
+                // transient, whose interplay with the slowly varying volumes limits the step.
+                let r = step_mode(&mut self.exprb, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, false, self.zeno_hold);
+                let after = self.exprb.stats();
                 self.count(before, after);
                 r
             } else {
                 let before = self.dopri.stats();
-                let r = step_mode(&mut self.dopri, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, self.zeno_hold);
+                let r = step_mode(&mut self.dopri, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, true, self.zeno_hold);
                 let after = self.dopri.stats();
                 self.count(before, after);
                 r
@@ -564,6 +593,10 @@ impl Actuator {
                     self.t = te;
                     self.st = s;
                     self.handle(kind);
+                    self.restart = true;
+                }
+                Outcome::Redo(t1) => {
+                    rodas_until = t1;
                     self.restart = true;
                 }
             }
@@ -822,7 +855,8 @@ impl Actuator {
             discrete: self.disc,
             inputs: self.inputs,
             hint_explicit: self.dopri.step_hint(),
-            hint_implicit: self.rodas.step_hint(),
+            // RODAS always restarts with an automatic first step: only EXPRB32's hint matters.
+            hint_implicit: self.exprb.step_hint(),
             zeno_streak: self.zeno_streak,
             zeno_hold: self.zeno_hold,
             last_event_t: self.last_event_t,
@@ -840,7 +874,7 @@ impl Actuator {
         a.disc = s.discrete;
         a.inputs = s.inputs;
         a.dopri.set_step_hint(s.hint_explicit);
-        a.rodas.set_step_hint(s.hint_implicit);
+        a.exprb.set_step_hint(s.hint_implicit);
         a.zeno_streak = s.zeno_streak;
         a.zeno_hold = s.zeno_hold;
         a.last_event_t = s.last_event_t;

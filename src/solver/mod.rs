@@ -13,9 +13,11 @@
 use nalgebra::{SMatrix, SVector};
 
 pub mod dopri5;
+pub mod exprb;
 pub mod rodas4;
 
 pub use dopri5::Dopri5;
+pub use exprb::Exprb32;
 pub use rodas4::Rodas4;
 
 /// An ODE y' = f(t, y) of fixed dimension N.
@@ -187,6 +189,11 @@ pub trait Integrator<const N: usize> {
     fn dense(&self, t: f64) -> SVector<f64, N>;
     /// Change tolerances (takes effect from the next step).
     fn set_tolerances(&mut self, tol: Tolerances<N>);
+    /// Whether `dense` is accurate to the method's order inside a step (false: only at its ends,
+    /// so a caller locating an event inside the step must re-integrate it with another method).
+    fn dense_is_accurate(&self) -> bool {
+        true
+    }
     /// Cumulative work counters.
     fn stats(&self) -> Stats;
     /// The step size the integrator would try next (what `reset(.., keep_step_hint = true)` keeps);

@@ -1,0 +1,420 @@
+//! EXPRB32: the exponential Rosenbrock method of order 3 with an embedded exponential
+//! Rosenbrock-Euler method of order 2 (M. Hochbruck, A. Ostermann, J. Schweitzer, "Exponential
+//! Rosenbrock-type methods", SIAM J. Numer. Anal. 47 (2009) 786-803, scheme `exprb32`), for the
+//! non-autonomous problem y' = F(t, y) with J = dF/dy and f_t = dF/dt taken at the step's start:
+//!
+//! ```text
+//! U2  = y0 + h phi1(hJ) F0 + h^2 phi2(hJ) f_t
+//! D2  = F(t0 + h, U2) - F0 - J (U2 - y0) - h f_t          (= g(t0+h, U2) - g(t0, y0))
+//! y1  = U2 + 2 h phi3(hJ) D2                              (error estimate: 2 h phi3(hJ) D2)
+//! ```
+//!
+//! It is exact for linear problems with constant coefficients whatever the step, so a fast
+//! linear transient (the chamber pressures after a held input's jump) costs nothing: the step size
+//! is set by the nonlinear remainder only. The phi functions of the N x N matrix hJ come from a
+//! Taylor series of the scaled matrix and the doubling formulas
+//! `phi_k(2z) = 2^-k (phi_0(z) phi_k(z) + sum_{j=1..k} phi_j(z)/(k-j)!)` (Skaflestad, Wright,
+//! "The scaling and modified squaring method for matrix functions related to the exponential",
+//! Appl. Numer. Math. 59 (2009)). Everything is fixed-size: nothing allocates.
+//!
+//! Dense output is only the linear interpolant between the step's ends: a caller that must
+//! locate an event inside a step re-integrates that step with a method that has an accurate dense
+//! output (see [`Integrator::dense_is_accurate`]).
+
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use nalgebra::{SMatrix, SVector};
+
+use super::{all_finite, error_norm, initial_step, min_step, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
+
+/// Matrix product of small fixed-size matrices, written out so that it unrolls and vectorises
+/// (several times faster here than the generic product for 4 x 4).
+#[inline(always)]
+fn mm<const N: usize>(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    let (a, b) = (a.as_slice(), b.as_slice());
+    let mut c = [[0.0f64; N]; N]; // c[j][i]: column-major like nalgebra
+    for j in 0..N {
+        for k in 0..N {
+            let bkj = b[k + j * N];
+            for i in 0..N {
+                c[j][i] += a[i + k * N] * bkj;
+            }
+        }
+    }
+    SMatrix::<f64, N, N>::from_fn(|i, j| c[j][i])
+}
+
+/// phi_0 .. phi_3 of the square matrix `a` (phi_0 = exp).
+///
+/// The matrix is first balanced by a diagonal similarity D^-1 a D with powers of two
+/// (Parlett-Reinsch), which is exact in floating point and shrinks the norm of a badly scaled
+/// Jacobian (positions, velocities and pressures differ by 1e6 in magnitude) and with it the
+/// number of squarings; phi_k(a) = D phi_k(D^-1 a D) D^-1.
+pub fn phi_functions<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N, N>; 4] {
+    let id = SMatrix::<f64, N, N>::identity();
+    let mut m = *a;
+    let mut d = [1.0f64; N];
+    for _sweep in 0..20 {
+        let mut done = true;
+        for i in 0..N {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..N {
+                if j != i {
+                    c += m[(j, i)].abs();
+                    r += m[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
+                continue;
+            }
+            let total = c + r;
+            let mut f = 1.0;
+            while c < 0.5 * r {
+                c *= 2.0;
+                r *= 0.5;
+                f *= 2.0;
+            }
+            while c >= 2.0 * r {
+                c *= 0.5;
+                r *= 2.0;
+                f *= 0.5;
+            }
+            if c + r < 0.95 * total {
+                done = false;
+                d[i] *= f;
+                let inv = 1.0 / f; // exact: f is a power of two
+                for j in 0..N {
+                    m[(j, i)] *= f;
+                    m[(i, j)] *= inv;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    // 1-norm (largest column sum) of the balanced matrix.
+    let norm = (0..N).map(|j| (0..N).map(|i| m[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+    let mut s = 0;
+    if norm > 0.5 {
+        s = (norm / 0.5).log2().ceil() as i32;
+    }
+    let b = m * 0.5f64.powi(s);
+    // phi_3(b) = sum_j b^j / (j+3)!, Horner; ||b|| <= 0.5: 13 terms leave < 1e-17 relative.
+    const T: usize = 13;
+    let mut inv_fact = [0.0f64; T + 4];
+    inv_fact[0] = 1.0;
+    for k in 1..T + 4 {
+        inv_fact[k] = inv_fact[k - 1] / k as f64;
+    }
+    let mut p3 = id * inv_fact[T + 3];
+    for j in (0..T).rev() {
+        p3 = id * inv_fact[j + 3] + mm(&b, &p3);
+    }
+    let mut p2 = mm(&b, &p3) + id * 0.5;
+    let mut p1 = mm(&b, &p2) + id;
+    let mut p0 = mm(&b, &p1) + id;
+    for _ in 0..s {
+        let n3 = (mm(&p0, &p3) + p1 * 0.5 + p2 + p3) * 0.125;
+        let n2 = (mm(&p0, &p2) + p1 + p2) * 0.25;
+        let n1 = (mm(&p0, &p1) + p1) * 0.5;
+        let n0 = mm(&p0, &p0);
+        (p0, p1, p2, p3) = (n0, n1, n2, n3);
+    }
+    // Undo the balancing: phi(a) = D phi(m) D^-1, i.e. entry (i, j) times d_i / d_j (exact).
+    let ratio = SMatrix::<f64, N, N>::from_fn(|i, j| d[i] / d[j]);
+    [p0.component_mul(&ratio), p1.component_mul(&ratio), p2.component_mul(&ratio), p3.component_mul(&ratio)]
+}
+
+/// The EXPRB32 integrator (see the module documentation).
+#[derive(Clone, Copy, Debug)]
+pub struct Exprb32<const N: usize> {
+    tol: Tolerances<N>,
+    t: f64,
+    y: SVector<f64, N>,
+    t_prev: f64,
+    y_prev: SVector<f64, N>,
+    /// Proposed size of the next step (0 = choose automatically).
+    h: f64,
+    max_step: f64,
+    fixed_step: Option<f64>,
+    max_rejections: u32,
+    safety: f64,
+    fac_min: f64,
+    fac_max: f64,
+    stats: Stats,
+}
+
+impl<const N: usize> Exprb32<N> {
+    /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
+    pub fn new(tol: Tolerances<N>) -> Self {
+        Exprb32 {
+            tol,
+            t: 0.0,
+            y: SVector::zeros(),
+            t_prev: 0.0,
+            y_prev: SVector::zeros(),
+            h: 0.0,
+            max_step: f64::INFINITY,
+            fixed_step: None,
+            max_rejections: 50,
+            safety: 0.9,
+            fac_min: 0.2,
+            fac_max: 10.0,
+            stats: Stats::default(),
+        }
+    }
+
+    /// `Some(h)`: constant steps of size h without error control; `None`: adaptive.
+    pub fn set_fixed_step(&mut self, h: Option<f64>) {
+        self.fixed_step = h.filter(|h| *h > 0.0 && h.is_finite());
+    }
+
+    /// Upper bound on the step size (default: infinity).
+    pub fn set_max_step(&mut self, hmax: f64) {
+        self.max_step = if hmax > 0.0 { hmax } else { f64::INFINITY };
+    }
+}
+
+impl<const N: usize> Integrator<N> for Exprb32<N> {
+    fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool) {
+        self.t = t0;
+        self.y = *y0;
+        self.t_prev = t0;
+        self.y_prev = *y0;
+        if !keep_step_hint {
+            self.h = 0.0;
+        }
+    }
+
+    fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_max: f64) -> Result<(), StepError> {
+        let t = self.t;
+        if !(t_max > t) {
+            return Ok(());
+        }
+        let y = self.y;
+        let f0 = sys.rhs(t, &y);
+        let (jac, ft) = sys.jacobian(t, &y);
+        self.stats.rhs_evals += 1;
+        self.stats.jac_evals += 1;
+        if !(all_finite(&f0) && all_finite(&jac) && all_finite(&ft)) {
+            return Err(StepError::NonFinite { t });
+        }
+        let mut h = match self.fixed_step {
+            Some(hf) => hf,
+            None if self.h > 0.0 && self.h.is_finite() => self.h,
+            None => {
+                self.stats.rhs_evals += 1;
+                initial_step(sys, t, &y, &f0, &self.tol, 3.0, self.max_step)
+            }
+        };
+        h = h.min(self.max_step);
+        let mut rejects = 0u32;
+        let mut cause = RejectCause::None;
+        loop {
+            let remaining = t_max - t;
+            let clipped = t + 1.01 * h >= t_max && remaining <= self.max_step;
+            let hs = if clipped { remaining } else { h };
+            if hs < min_step(t) || !hs.is_finite() {
+                return Err(cause.too_small(t, hs));
+            }
+            let t_new = if clipped { t_max } else { t + hs };
+            let [_, p1, p2, p3] = phi_functions(&(jac * hs));
+            let u2 = y + p1 * f0 * hs + p2 * ft * (hs * hs);
+            let f2 = sys.rhs(t_new, &u2);
+            self.stats.rhs_evals += 1;
+            let d2 = f2 - f0 - jac * (u2 - y) - ft * hs;
+            let corr = p3 * d2 * (2.0 * hs);
+            let y1 = u2 + corr;
+            let err = if all_finite(&y1) { error_norm(&corr, &y, &y1, &self.tol) } else { f64::NAN };
+            if !err.is_finite() {
+                self.stats.rejected += 1;
+                rejects += 1;
+                cause = RejectCause::NonFinite;
+                if self.fixed_step.is_some() || rejects >= self.max_rejections {
+                    return Err(StepError::NonFinite { t });
+                }
+                h = 0.5 * hs;
+                continue;
+            }
+            // The estimate is the local error of the order-2 method: O(h^3).
+            let fac = (err.powf(1.0 / 3.0) / self.safety).clamp(1.0 / self.fac_max, 1.0 / self.fac_min);
+            if self.fixed_step.is_some() || err <= 1.0 {
+                if self.fixed_step.is_none() {
+                    let mut hnew = hs / fac;
+                    if cause != RejectCause::None {
+                        hnew = hnew.min(hs);
+                    }
+                    if clipped && hnew >= hs {
+                        hnew = hnew.max(h);
+                    }
+                    self.h = hnew.min(self.max_step);
+                }
+                self.t_prev = t;
+                self.y_prev = y;
+                self.t = t_new;
+                self.y = y1;
+                self.stats.accepted += 1;
+                return Ok(());
+            }
+            self.stats.rejected += 1;
+            rejects += 1;
+            cause = RejectCause::Error;
+            if rejects >= self.max_rejections {
+                return Err(StepError::TooManyRejections { t });
+            }
+            h = hs / fac;
+        }
+    }
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &SVector<f64, N> {
+        &self.y
+    }
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+    /// Linear interpolation between the ends of the last step (exact at both ends only).
+    fn dense(&self, t: f64) -> SVector<f64, N> {
+        if t == self.t || self.t == self.t_prev {
+            return self.y;
+        }
+        let s = (t - self.t_prev) / (self.t - self.t_prev);
+        self.y_prev * (1.0 - s) + self.y * s
+    }
+    fn dense_is_accurate(&self) -> bool {
+        false
+    }
+    fn set_tolerances(&mut self, tol: Tolerances<N>) {
+        self.tol = tol;
+    }
+    fn stats(&self) -> Stats {
+        self.stats
+    }
+    fn step_hint(&self) -> f64 {
+        self.h
+    }
+    fn set_step_hint(&mut self, h: f64) {
+        self.h = if h > 0.0 && h.is_finite() { h } else { 0.0 };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn phi_functions_of_scalars_and_a_stiff_matrix() {
+        for z in [-300.0f64, -20.0, -1.0, -1e-3, 0.0, 0.7, 3.0] {
+            let [p0, p1, p2, p3] = phi_functions(&SMatrix::<f64, 1, 1>::new(z));
+            let (e0, e1, e2, e3) = if z.abs() < 1e-2 {
+                let s = |k: i32| (0..12).map(|j| z.powi(j) / (1..=(j + k)).map(|i| i as f64).product::<f64>()).sum::<f64>();
+                (s(0), s(1), s(2), s(3))
+            } else {
+                let e = z.exp();
+                (e, (e - 1.0) / z, (e - 1.0 - z) / (z * z), (e - 1.0 - z - 0.5 * z * z) / (z * z * z))
+            };
+            for (got, want) in [(p0[0], e0), (p1[0], e1), (p2[0], e2), (p3[0], e3)] {
+                assert!((got - want).abs() <= 1e-12 * want.abs().max(1e-300) + 1e-15, "z = {z}: {got} vs {want}");
+            }
+        }
+        // A stiff non-normal 2x2: phi_0 against nalgebra's matrix exponential.
+        let a = SMatrix::<f64, 2, 2>::new(-2e2, 30.0, 5.0, -0.5);
+        let [p0, p1, ..] = phi_functions(&a);
+        let e = a.exp();
+        assert!((p0 - e).norm() <= 1e-12 * e.norm(), "{p0} vs {e}");
+        // phi_1(A) A = e^A - I
+        assert!((p1 * a - (e - SMatrix::identity())).norm() <= 1e-11);
+        // Badly scaled (like the actuator's Jacobian: entries from 1e-5 to 1e10): against
+        // nalgebra's exponential, entry by entry relative to each entry's scale d_i/d_j.
+        let a = SMatrix::<f64, 3, 3>::new(0.0, 1e-3, 0.0, -1e-4, -3e-3, 2e-5, 0.0, -1.2e7, -107.0);
+        let [p0, ..] = phi_functions(&a);
+        let e = a.exp();
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((p0[(i, j)] - e[(i, j)]).abs() <= 1e-10 * e[(i, j)].abs() + 1e-14 * e.norm() * if i == 2 { 1.0 } else { 1e-9 }, "({i},{j}): {} vs {}", p0[(i, j)], e[(i, j)]);
+            }
+        }
+    }
+
+    /// y' = cos(t) y^2 (non-autonomous, nonlinear): y = 1/(c - sin t).
+    struct Riccati;
+    impl OdeSystem<1> for Riccati {
+        fn rhs(&self, t: f64, y: &SVector<f64, 1>) -> SVector<f64, 1> {
+            SVector::<f64, 1>::new(t.cos() * y[0] * y[0])
+        }
+        fn jacobian(&self, t: f64, y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
+            (SMatrix::<f64, 1, 1>::new(2.0 * t.cos() * y[0]), SVector::<f64, 1>::new(-t.sin() * y[0] * y[0]))
+        }
+    }
+
+    /// A stiff pair: y1' = -1e4 (y1 - sin t) + cos t + y2^2 - sin(t)^2 ..., simplified to a linear
+    /// stiff part plus a smooth nonlinear coupling with the exact solution (sin t, sin t).
+    struct StiffCoupled;
+    impl OdeSystem<2> for StiffCoupled {
+        fn rhs(&self, t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+            let s = t.sin();
+            SVector::<f64, 2>::new(-1e4 * (y[0] - y[1]) + t.cos() + (y[1] * y[1] - s * s), y[1] * y[0] - s * s + t.cos())
+        }
+        fn jacobian(&self, t: f64, y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+            let (s, c) = (t.sin(), t.cos());
+            (
+                SMatrix::<f64, 2, 2>::new(-1e4, 1e4 + 2.0 * y[1], y[1], y[0]),
+                SVector::<f64, 2>::new(-s - 2.0 * s * c, -2.0 * s * c - s),
+            )
+        }
+    }
+
+    fn run<const N: usize, S: OdeSystem<N>>(sys: &S, y0: SVector<f64, N>, t_end: f64, fixed: Option<f64>, rtol: f64) -> (SVector<f64, N>, Stats) {
+        let mut m = Exprb32::new(Tolerances { rtol, atol: SVector::repeat(rtol * 1e-2) });
+        m.set_fixed_step(fixed);
+        m.reset(0.0, &y0, false);
+        while m.t() < t_end {
+            m.step(sys, t_end).unwrap();
+        }
+        (*m.y(), m.stats())
+    }
+
+    #[test]
+    fn order_three_on_a_nonlinear_non_autonomous_problem() {
+        let exact = 1.0 / (2.0 - 1.0f64.sin());
+        let errs: Vec<f64> = [0.1, 0.05, 0.025, 0.0125]
+            .iter()
+            .map(|&h| (run(&Riccati, SVector::<f64, 1>::new(0.5), 1.0, Some(h), 1e-6).0[0] - exact).abs())
+            .collect();
+        for w in errs.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!((2.8..3.6).contains(&order), "observed order {order} ({errs:?})");
+        }
+    }
+
+    #[test]
+    fn stiff_problem_takes_large_accurate_steps() {
+        let (y, stats) = run(&StiffCoupled, SVector::<f64, 2>::new(0.0, 0.0), 3.0, None, 1e-8);
+        let s = 3.0f64.sin();
+        assert!((y[0] - s).abs() < 1e-6 && (y[1] - s).abs() < 1e-6, "{y} vs {s}");
+        // Order 3 at rtol 1e-8 on a smooth solution: about 1000 steps; stiffness (1e4) costs none.
+        assert!(stats.accepted < 1500, "{stats:?}");
+        // A linear stiff system is integrated exactly in one step whatever its size.
+        struct Lin;
+        impl OdeSystem<2> for Lin {
+            fn rhs(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
+                SVector::<f64, 2>::new(-2e5 * y[0] + 1e3 * y[1] + 7.0, -y[1])
+            }
+            fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+                (SMatrix::<f64, 2, 2>::new(-2e5, 1e3, 0.0, -1.0), SVector::zeros())
+            }
+        }
+        let mut m = Exprb32::new(Tolerances { rtol: 1e-10, atol: SVector::repeat(1e-12) });
+        m.reset(0.0, &SVector::<f64, 2>::new(1.0, 1.0), false);
+        m.set_step_hint(0.5);
+        m.step(&Lin, 0.5).unwrap();
+        assert_eq!(m.t(), 0.5);
+        let y2 = (-0.5f64).exp();
+        let a = 1e3 / (2e5 - 1.0);
+        let y1 = 7.0 / 2e5 + a * y2 + (1.0 - 7.0 / 2e5 - a) * (-2e5 * 0.5f64).exp();
+        assert!((m.y()[1] - y2).abs() < 1e-11 * y2 && (m.y()[0] - y1).abs() < 1e-11 * y1, "{} vs ({y1}, {y2}): {:e} {:e}", m.y(), m.y()[0] - y1, m.y()[1] - y2);
+    }
+}
