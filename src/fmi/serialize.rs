@@ -115,8 +115,8 @@ impl W {
             state,
             discrete,
             inputs,
-            hint_explicit,
-            hint_implicit,
+            hint,
+            hint_after_change,
             zeno_streak,
             zeno_hold,
             last_event_t,
@@ -135,8 +135,8 @@ impl W {
         self.f64(t0);
         self.inputs(&u);
         self.inputs(&du);
-        self.f64(hint_explicit);
-        self.f64(hint_implicit);
+        self.f64(hint);
+        self.f64(hint_after_change);
         self.u32(zeno_streak);
         self.bool(zeno_hold);
         self.f64(last_event_t);
@@ -251,8 +251,8 @@ impl<'a> R<'a> {
             state,
             discrete,
             inputs,
-            hint_explicit: self.f64()?,
-            hint_implicit: self.f64()?,
+            hint: self.f64()?,
+            hint_after_change: self.f64()?,
             zeno_streak: self.u32()?,
             zeno_hold: self.bool("zeno_hold")?,
             last_event_t: self.f64()?,

@@ -192,8 +192,11 @@ pub struct Snapshot {
     pub state: State,
     pub discrete: Discrete,
     pub inputs: InputTrack,
-    pub hint_explicit: f64,
-    pub hint_implicit: f64,
+    /// The step size the active integrator proposed last (explicit one when incompressible,
+    /// the exponential one when compressible).
+    pub hint: f64,
+    /// Compressible: the first step to try after a change of the right-hand side (an input jump).
+    pub hint_after_change: f64,
     pub zeno_streak: u32,
     pub zeno_hold: bool,
     pub last_event_t: f64,
@@ -221,6 +224,9 @@ pub struct Actuator {
     restart: bool,
     /// The right-hand side (inputs, parameters, mode) changed since the last integrator step.
     rhs_changed: bool,
+    /// Compressible: the first step EXPRB32 tries after a change of the right-hand side (what it
+    /// proposed after the first step following the previous change; 0 = choose automatically).
+    first_hint: f64,
     /// Bound on integrator steps per `advance` call.
     pub max_steps: u64,
 }
@@ -322,15 +328,18 @@ fn step_mode<I: Integrator<N>, const N: usize>(
     t: f64,
     t_end: f64,
     restart: Restart,
-    // Keep the step-size hint when the right-hand side changed (else choose the first step anew).
-    keep_hint: bool,
+    // The first step to try when the right-hand side changed (0: choose it automatically).
+    first_hint: f64,
     zeno_hold: bool,
 ) -> Result<Outcome, StepError> {
     let sys = ModeSystem { p, d, u, base: st };
     match restart {
         Restart::No => {}
         Restart::SameRhs => integ.reset_same_rhs(t, &pack::<N>(&st)),
-        Restart::Yes => integ.reset(t, &pack::<N>(&st), keep_hint),
+        Restart::Yes => {
+            integ.set_step_hint(first_hint);
+            integ.reset(t, &pack::<N>(&st), true);
+        }
     }
     let stuck = d.mode == 0;
     let fix = |mut s: State| {
@@ -399,6 +408,7 @@ impl Actuator {
             log: EventLog::default(),
             restart: true,
             rhs_changed: true,
+            first_hint: 0.0,
             max_steps: DEFAULT_MAX_STEPS,
         };
         a.init_state();
@@ -557,7 +567,7 @@ impl Actuator {
                 let t_max = rodas_until.min(t_end);
                 // RODAS restarts with an automatic first step, which follows the pressure transient
                 // that a held input's jump starts.
-                let r = step_mode(&mut self.rodas, &self.p, self.disc, &self.inputs, self.st, self.t, t_max, restart, false, self.zeno_hold);
+                let r = step_mode(&mut self.rodas, &self.p, self.disc, &self.inputs, self.st, self.t, t_max, restart, 0.0, self.zeno_hold);
                 let after = self.rodas.stats();
                 self.count(before, after);
                 r
@@ -565,15 +575,20 @@ impl Actuator {
                 let restart = if on_rodas { Restart::Yes } else { restart };
                 on_rodas = false;
                 let before = self.exprb.stats();
-                // After an input change the first step is chosen anew: it starts in the pressure
-                // transient, whose interplay with the slowly varying volumes limits the step.
-                let r = step_mode(&mut self.exprb, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, false, self.zeno_hold);
+                // After an input change the first step starts in the pressure transient, whose
+                // interplay with the slowly varying volumes limits it: try the step that followed
+                // the previous change, not the last (long) one.
+                let r = step_mode(&mut self.exprb, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, self.first_hint, self.zeno_hold);
+                if restart == Restart::Yes && r.is_ok() {
+                    self.first_hint = self.exprb.step_hint();
+                }
                 let after = self.exprb.stats();
                 self.count(before, after);
                 r
             } else {
                 let before = self.dopri.stats();
-                let r = step_mode(&mut self.dopri, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, true, self.zeno_hold);
+                let hint = self.dopri.step_hint();
+                let r = step_mode(&mut self.dopri, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, hint, self.zeno_hold);
                 let after = self.dopri.stats();
                 self.count(before, after);
                 r
@@ -854,9 +869,9 @@ impl Actuator {
             state: self.st,
             discrete: self.disc,
             inputs: self.inputs,
-            hint_explicit: self.dopri.step_hint(),
-            // RODAS always restarts with an automatic first step: only EXPRB32's hint matters.
-            hint_implicit: self.exprb.step_hint(),
+            hint: if self.p.compressible { self.exprb.step_hint() } else { self.dopri.step_hint() },
+            // RODAS always restarts with an automatic first step: its hint never matters.
+            hint_after_change: self.first_hint,
             zeno_streak: self.zeno_streak,
             zeno_hold: self.zeno_hold,
             last_event_t: self.last_event_t,
@@ -873,8 +888,12 @@ impl Actuator {
         a.st = s.state;
         a.disc = s.discrete;
         a.inputs = s.inputs;
-        a.dopri.set_step_hint(s.hint_explicit);
-        a.exprb.set_step_hint(s.hint_implicit);
+        if p.compressible {
+            a.exprb.set_step_hint(s.hint);
+        } else {
+            a.dopri.set_step_hint(s.hint);
+        }
+        a.first_hint = s.hint_after_change;
         a.zeno_streak = s.zeno_streak;
         a.zeno_hold = s.zeno_hold;
         a.last_event_t = s.last_event_t;

@@ -96,11 +96,12 @@ pub fn phi_functions<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N,
     // 1-norm (largest column sum) of the balanced matrix.
     let norm = (0..N).map(|j| (0..N).map(|i| m[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
     let mut s = 0;
-    if norm > 0.5 {
-        s = (norm / 0.5).log2().ceil() as i32;
+    if norm > 1.0 {
+        s = norm.log2().ceil() as i32;
     }
     let b = m * 0.5f64.powi(s);
-    // phi_3(b) = sum_j b^j / (j+3)!, Horner; ||b|| <= 0.5: 13 terms leave < 1e-17 relative.
+    // phi_3(b) = sum_j b^j / (j+3)!, Horner; ||b|| <= 1: the terms left out sum to < 1/16! = 5e-14
+    // (relative to phi_3 ~ 1/6: 3e-13), far below any integration tolerance.
     const T: usize = 13;
     let mut inv_fact = [0.0f64; T + 4];
     inv_fact[0] = 1.0;
