@@ -4,6 +4,8 @@
 //!
 //! * [`Dopri5`]: explicit Dormand-Prince 5(4) pair with FSAL and 4th-order dense output
 //!   (Hairer, Norsett, Wanner, "Solving ODEs I", II.5 and II.6).
+//! * [`Exprb32`]: exponential Rosenbrock method of order 3(2), exact on linear dynamics (so stiff
+//!   linear transients cost nothing), with phi functions of the N x N Jacobian; linear dense output.
 //! * [`Rodas4`]: L-stable linearly implicit Rosenbrock method of order 4(3) with its own
 //!   3rd-order dense output (Hairer, Wanner, "Solving ODEs II", VI.4), using the analytic Jacobian
 //!   and an LU factorisation of the N x N iteration matrix from nalgebra.
