@@ -2,12 +2,14 @@
 //! modelDescription.xml ([`crate::variables`]), plus the model equations (a rendering of
 //! shared MODEL.md sections 1-4, the contract between the paper, the FMU and its tests).
 //!
-//! This file must compile on its own: it uses only `crate::variables` and std, because the xtask
-//! (build_fmu.rs) includes it with `#[path]` without depending on the FMU crate.
+//! It uses only `crate::variables`, `crate::model_description` (the attribute spellings) and std,
+//! because the xtask (build_fmu.rs) includes all three with `#[path]` without depending on the
+//! FMU crate.
 
 use crate::variables::{
-    Causality, Initial, Var, VarType, Variability, ENUMERATIONS, UNITS, VARIABLES,
+    Var, VarType, ENUMERATIONS, UNITS, VARIABLES,
 };
+use crate::model_description::{causality, initial, variability};
 use std::fmt::Write as _;
 
 /// The complete, self-contained HTML page (deterministic: same table, same bytes).
@@ -196,9 +198,9 @@ fn variables_section(h: &mut String) {
              <td class=\"num\">{}</td><td>{}</td></tr>",
             esc(v.name),
             v.vr,
-            causality_str(v.causality),
-            variability_str(v.variability),
-            v.initial.map(initial_str).unwrap_or(""),
+            causality(v.causality),
+            variability(v.variability),
+            v.initial.map(initial).unwrap_or(""),
             type_str(v.ty),
             esc(&unit_str(v)),
             esc(&value_str(v, v.start)),
@@ -292,8 +294,8 @@ pub fn variables_markdown() -> String {
             m,
             "| `{}` | {} | {} | {} | {} | {} | {} |",
             v.name,
-            causality_str(v.causality),
-            variability_str(v.variability),
+            causality(v.causality),
+            variability(v.variability),
             ty,
             unit_str(v),
             value_str(v, v.start),
@@ -313,34 +315,6 @@ pub fn readme_with_variables(readme: &str) -> Option<String> {
     let b = readme.find(README_BEGIN)? + README_BEGIN.len();
     let e = b + readme[b..].find(README_END)?;
     Some(format!("{}\n{}{}", &readme[..b], variables_markdown(), &readme[e..]))
-}
-
-fn causality_str(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability_str(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn initial_str(i: Initial) -> &'static str {
-    match i {
-        Initial::Exact => "exact",
-        Initial::Approx => "approx",
-        Initial::Calculated => "calculated",
-    }
 }
 
 fn type_str(t: VarType) -> String {
