@@ -668,35 +668,24 @@ impl Actuator {
         evaluate(&self.p, &self.disc, &self.st, &self.inputs.at(self.t)).0
     }
 
-    /// First time derivatives of the real outputs at the current time (mode held), by a central
-    /// difference of width 2h along the trajectory; `mode` is 0.
+    /// First time derivatives of the real outputs at the current time (mode held): the exact
+    /// directional derivative along the state derivative and the inputs' slopes; `mode` is 0.
     pub fn output_derivatives(&self) -> Outputs {
-        let h = 1e-6;
-        let (_, der) = evaluate(&self.p, &self.disc, &self.st, &self.inputs.at(self.t));
-        let shift = |sgn: f64| {
-            let s = State {
-                x: self.st.x + sgn * h * der.x,
-                v: self.st.v + sgn * h * der.v,
-                p1: self.st.p1 + sgn * h * der.p1,
-                p2: self.st.p2 + sgn * h * der.p2,
-            };
-            evaluate(&self.p, &self.disc, &s, &self.inputs.at(self.t + sgn * h)).0
-        };
-        let (a, b) = (shift(1.0), shift(-1.0));
-        let d = |x: f64, y: f64| (x - y) / (2.0 * h);
+        let der = self.derivatives();
+        let (_, d) = self.directional_derivative([der.x, der.v, der.p1, der.p2], self.inputs.du);
         Outputs {
-            x: der.x,
-            v: der.v,
-            a: d(a.a, b.a),
-            p1: d(a.p1, b.p1),
-            p2: d(a.p2, b.p2),
-            q1: d(a.q1, b.q1),
-            q2: d(a.q2, b.q2),
-            q_l: d(a.q_l, b.q_l),
-            f_t: d(a.f_t, b.f_t),
-            f_e: d(a.f_e, b.f_e),
-            f_s: d(a.f_s, b.f_s),
-            f_p: d(a.f_p, b.f_p),
+            x: d[0],
+            v: d[1],
+            a: d[2],
+            p1: d[3],
+            p2: d[4],
+            q1: d[5],
+            q2: d[6],
+            q_l: d[7],
+            f_t: d[8],
+            f_e: d[9],
+            f_s: d[10],
+            f_p: d[11],
             mode: 0,
         }
     }
@@ -933,6 +922,34 @@ mod tests {
         assert!(!a.zeno_hold);
         assert_eq!(a.disc.mode, -1);
         assert!(a.st.v < 0.0);
+    }
+
+    /// The output derivatives agree with a difference quotient along the simulated trajectory,
+    /// sliding and stuck (with a supply slope), incompressible and compressible.
+    #[test]
+    fn output_derivatives_follow_the_trajectory() {
+        for compressible in [false, true] {
+            for (p_s, slope) in [(6.9e4, 2e5), (1e4, 3e4)] {
+                let mut a = Actuator::new(Params { compressible, ..Params::default() }).unwrap();
+                a.set_inputs(Inputs { p_s, ..Default::default() }, Inputs::default()).unwrap();
+                a.advance(0.04).unwrap();
+                // The slope starts 10 ms before the check, so the pressure ramp has settled and the
+                // difference quotient is not dominated by a second derivative.
+                a.set_inputs(Inputs { p_s: a.inputs().p_s, ..Default::default() }, Inputs { p_s: slope, ..Default::default() }).unwrap();
+                a.advance(0.05).unwrap();
+                let mode = a.outputs().mode;
+                let (o0, d) = (a.outputs().reals(), a.output_derivatives().reals());
+                let h = 1e-7;
+                let mut b = a.clone();
+                b.advance(0.05 + h).unwrap();
+                assert_eq!(b.outputs().mode, mode);
+                let o1 = b.outputs().reals();
+                for i in 0..12 {
+                    let fd = (o1[i] - o0[i]) / h;
+                    assert!((fd - d[i]).abs() <= 1e-3 * (d[i].abs() + fd.abs()) + 1e-9 * (1.0 + o0[i].abs()), "compressible={compressible} mode={mode} output {i}: {} vs difference {fd}", d[i]);
+                }
+            }
+        }
     }
 
     /// Constant force, no friction, no port resistance: x = 0.5*(F/M)*t^2 reaches the stop at
