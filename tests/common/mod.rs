@@ -1,27 +1,36 @@
-//! Shared by the allocation tests: a global allocator that counts allocations.
+//! Shared by the allocation tests: a global allocator that counts allocations per thread, so
+//! that the test harness's own threads (result channels, timers) do not count.
 //! Use with `mod common;` and `#[global_allocator] static GLOBAL: common::Counting = common::Counting;`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::cell::Cell;
 
 pub struct Counting;
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
 
-/// Allocations (and reallocations) so far in this test binary.
+thread_local! {
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+
+/// Allocations (and reallocations) so far on the calling thread.
 pub fn allocations() -> u64 {
-    ALLOCS.load(Ordering::SeqCst)
+    ALLOCS.with(|a| a.get())
+}
+
+fn count() {
+    // try_with: during thread teardown the counter may already be gone.
+    let _ = ALLOCS.try_with(|a| a.set(a.get() + 1));
 }
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
