@@ -106,16 +106,21 @@ def _is_remote(client) -> bool:
         return True
 
 
-def run_tasks(client, backend: str, fmu, cases: list[dict], desc: str) -> list[dict]:
-    """Submit one step_task per case (dict with overrides, stop_time), progress bar over
-    as_completed, results in case order."""
-    from dask.distributed import as_completed
+STALL_TIMEOUT = 600.0     # s without any run finishing -> the study fails (one run takes < 1 s)
+
+
+def run_tasks(client, backend: str, fmu, cases: list[dict], desc: str,
+              stall_timeout: float | None = STALL_TIMEOUT) -> list[dict]:
+    """Submit one step_task per case (dict with overrides, stop_time), progress bar as runs
+    finish, results in case order.  If no run finishes for ``stall_timeout`` seconds the study
+    raises TimeoutError naming how many runs are missing, instead of waiting forever."""
+    from dask.distributed import wait
     from tqdm import tqdm
     if backend == "fmu":
         ship = _is_remote(client)
         src = paper.fmu_source(paper.require_fmu(fmu), ship=ship)
         if ship:
-            src = client.scatter(src, broadcast=True)
+            src = client.scatter(src, broadcast=True, hash=False)
     else:
         src = None
     tests_dir = str(paper.REPO / "tests")
@@ -124,16 +129,30 @@ def run_tasks(client, backend: str, fmu, cases: list[dict], desc: str) -> list[d
     for i, case in enumerate(cases):
         T = case.get("stop_time", paper.STEP_STOP_TIME)
         if T not in inputs:
-            inputs[T] = client.scatter(paper.step_scenario(T).input_array(), broadcast=True)
+            # hash=False: a content-hashed key is shared with the previous study's scatter of the
+            # same array, and the scheduler may still be releasing it; the new tasks then fail
+            # with "lost dependencies" (dask/distributed#3703, #4612).  A fresh key per study
+            # avoids that race.
+            inputs[T] = client.scatter(paper.step_scenario(T).input_array(), broadcast=True,
+                                       hash=False)
         futures.append(client.submit(step_task, src, backend, case["overrides"], T, inputs[T],
                                      tests_dir, key=f"{desc}-{i}-{os.getpid()}-{time.time_ns()}",
                                      pure=False))
     index = {f.key: i for i, f in enumerate(futures)}
     results: list = [None] * len(futures)
+    pending = set(futures)
     with tqdm(total=len(futures), desc=desc, unit="run", file=sys.stdout) as bar:
-        for fut in as_completed(futures):
-            results[index[fut.key]] = fut.result()
-            bar.update(1)
+        while pending:
+            try:
+                done, pending = wait(pending, timeout=stall_timeout,
+                                     return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                client.cancel(list(pending))
+                raise TimeoutError(f"{desc}: no run finished in {stall_timeout} s; "
+                                   f"{len(pending)} of {len(futures)} runs cancelled") from None
+            for fut in done:
+                results[index[fut.key]] = fut.result()
+                bar.update(1)
     return results
 
 

@@ -96,3 +96,30 @@ def test_grid_csv(results):
     # F0 = 0: xi has no effect, exact first order t63 = M/(c_h + delta) = 0.1709000 s
     assert cell[(0.0, 0.0)]["t63"] == pytest.approx(cell[(0.0, 2.0)]["t63"], rel=1e-9)
     assert cell[(0.0, 0.0)]["t63"] == pytest.approx(0.1709000, rel=1e-3)
+
+
+def test_repeated_studies_on_one_client(fmu, client):
+    """Studies run back to back on one client scatter the same input array again while the
+    scheduler may still be releasing the previous copy.  With content-hashed scatter keys this
+    failed about once in 40-200 runs ("lost dependencies", the CI failure of 2026-12-13);
+    sweep.run_tasks scatters with fresh keys.  60 short studies here."""
+    failures = []
+    for i in range(60):
+        try:
+            res = sweep.run_tasks(client, "fmu", fmu,
+                                  [{"overrides": {}, "stop_time": 0.3}] * 2, f"repeat{i}")
+        except Exception as exc:             # noqa: BLE001 - report every failed study
+            failures.append((i, f"{type(exc).__name__}: {exc}"))
+            continue
+        assert res[0] == res[1], (i, res)
+    assert not failures, failures
+
+
+def test_stalled_study_raises(fmu, client):
+    """A study where no run finishes within stall_timeout fails with a TimeoutError that says
+    so (instead of hanging the demo or CI); the client stays usable afterwards."""
+    with pytest.raises(TimeoutError, match=r"no run finished in 0.0001 s; 2 of 2 runs"):
+        sweep.run_tasks(client, "fmu", fmu, [{"overrides": {}, "stop_time": 8.0}] * 2,
+                        "stall", stall_timeout=1e-4)
+    res = sweep.run_tasks(client, "fmu", fmu, [{"overrides": {}, "stop_time": 0.3}], "after")
+    assert len(res) == 1 and res[0]["n_rows"] > 0
