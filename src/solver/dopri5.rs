@@ -15,7 +15,8 @@
 
 use nalgebra::SVector;
 
-use super::{all_finite, error_norm, initial_step, min_step, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
+use super::step_core::{integrator_core_methods, step_setting_methods, Attempts, StepCore};
+use super::{all_finite, error_norm, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
 
 // Nodes.
 const C2: f64 = 0.2;
@@ -63,153 +64,80 @@ const D7: f64 = 69997945.0 / 29380423.0;
 /// continues bit-for-bit identically to the original.
 #[derive(Clone, Copy, Debug)]
 pub struct Dopri5<const N: usize> {
-    tol: Tolerances<N>,
-    t: f64,
-    y: SVector<f64, N>,
-    t_prev: f64,
-    y_prev: SVector<f64, N>,
+    core: StepCore<N>,
     /// f(t, y) (first-same-as-last), valid if `k1_valid`.
     k1: SVector<f64, N>,
     k1_valid: bool,
-    /// Proposed size of the next step (0 = choose automatically).
-    h: f64,
-    /// Size of the last accepted step (0 after reset).
-    h_used: f64,
     /// Dense output coefficients rcont2..rcont5 of dopri5.f (rcont1 = y_prev).
     rcont: [SVector<f64, N>; 4],
     /// err of the last accepted step (PI controller memory).
     facold: f64,
-    max_step: f64,
-    fixed_step: Option<f64>,
-    max_rejections: u32,
-    safety: f64,
-    /// Bounds for h_new / h.
-    fac_min: f64,
-    fac_max: f64,
     /// PI controller parameter (0 = classical I controller).
     beta: f64,
-    stats: Stats,
 }
 
 impl<const N: usize> Dopri5<N> {
+    step_setting_methods!();
+
     /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
     pub fn new(tol: Tolerances<N>) -> Self {
         Dopri5 {
-            tol,
-            t: 0.0,
-            y: SVector::zeros(),
-            t_prev: 0.0,
-            y_prev: SVector::zeros(),
+            core: StepCore::new(tol, 10.0),
             k1: SVector::zeros(),
             k1_valid: false,
-            h: 0.0,
-            h_used: 0.0,
             rcont: [SVector::zeros(); 4],
             facold: 1e-4,
-            max_step: f64::INFINITY,
-            fixed_step: None,
-            max_rejections: 50,
-            safety: 0.9,
-            fac_min: 0.2,
-            fac_max: 10.0,
             beta: 0.04,
-            stats: Stats::default(),
         }
-    }
-
-    /// Upper bound on the step size (default: infinity). Non-positive or NaN means no bound.
-    pub fn set_max_step(&mut self, hmax: f64) {
-        self.max_step = if hmax > 0.0 { hmax } else { f64::INFINITY };
-    }
-
-    /// `Some(h)`: take constant steps of size h (still clipped at `t_max`), with no error
-    /// control (every finite step is accepted; a non-finite one is an error). `None`: adaptive.
-    pub fn set_fixed_step(&mut self, h: Option<f64>) {
-        self.fixed_step = h.filter(|h| *h > 0.0 && h.is_finite());
-    }
-
-    /// Maximum number of consecutive rejected trial steps within one `step` call (default 50).
-    pub fn set_max_rejections(&mut self, n: u32) {
-        self.max_rejections = n.max(1);
     }
 
     /// Step-size controller settings: safety factor (default 0.9), bounds of h_new/h (default
     /// 0.2 and 10), PI parameter beta (default 0.04; 0 gives the classical controller).
     pub fn set_controller(&mut self, safety: f64, fac_min: f64, fac_max: f64, beta: f64) {
-        self.safety = safety;
-        self.fac_min = fac_min;
-        self.fac_max = fac_max;
+        self.core.safety = safety;
+        self.core.fac_min = fac_min;
+        self.core.fac_max = fac_max;
         self.beta = beta;
-    }
-
-    /// Size of the last accepted step, t() - t_prev() as used by the method (0 after reset).
-    pub fn last_step_size(&self) -> f64 {
-        self.h_used
     }
 }
 
 impl<const N: usize> Integrator<N> for Dopri5<N> {
     fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool) {
-        self.t = t0;
-        self.y = *y0;
-        self.t_prev = t0;
-        self.y_prev = *y0;
+        self.core.reset(t0, y0, keep_step_hint);
         self.k1_valid = false;
-        self.h_used = 0.0;
         self.rcont = [SVector::zeros(); 4];
         self.facold = 1e-4;
-        if !keep_step_hint {
-            self.h = 0.0;
-        }
     }
 
     fn reset_same_rhs(&mut self, t0: f64, y0: &SVector<f64, N>) {
-        let keep = self.k1_valid && t0 == self.t && *y0 == self.y;
+        let keep = self.k1_valid && t0 == self.core.t && *y0 == self.core.y;
         self.reset(t0, y0, true);
         self.k1_valid = keep;
     }
 
     fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_max: f64) -> Result<(), StepError> {
-        let t = self.t;
+        let t = self.core.t;
         if !(t_max > t) {
             return Ok(());
         }
-        let y = self.y;
+        let y = self.core.y;
         if !self.k1_valid {
             self.k1 = sys.rhs(t, &y);
-            self.stats.rhs_evals += 1;
+            self.core.stats.rhs_evals += 1;
             if !all_finite(&self.k1) {
                 return Err(StepError::NonFinite { t });
             }
             self.k1_valid = true;
         }
         let k1 = self.k1;
-        let mut h = match self.fixed_step {
-            Some(hf) => hf,
-            None => {
-                if !(self.h > 0.0 && self.h.is_finite()) {
-                    self.stats.rhs_evals += 1;
-                    initial_step(sys, t, &y, &k1, &self.tol, 5.0, self.max_step)
-                } else {
-                    self.h
-                }
-            }
-        };
-        h = h.min(self.max_step);
+        let mut h = self.core.first_trial_size(sys, &k1, 5.0);
         let expo1 = 0.2 - self.beta * 0.75;
-        let facc1 = 1.0 / self.fac_min;
-        let facc2 = 1.0 / self.fac_max;
-        let mut rejects: u32 = 0;
-        let mut cause = RejectCause::None;
+        let facc1 = 1.0 / self.core.fac_min;
+        let facc2 = 1.0 / self.core.fac_max;
+        let mut attempts = Attempts::new();
         loop {
-            // Clip at t_max (Hairer: stretch by up to 1 % to avoid a tiny last step).
-            let remaining = t_max - t;
-            let stretch = if self.fixed_step.is_some() { 1.0 + 1e-9 } else { 1.01 };
-            let clipped = t + stretch * h >= t_max && remaining <= self.max_step.max(h);
-            let hs = if clipped { remaining } else { h };
-            if hs < min_step(t) || !hs.is_finite() {
-                return Err(cause.too_small(t, hs));
-            }
+            let trial = self.core.trial(h, t_max, &attempts)?;
+            let (hs, t_new) = (trial.hs, trial.t_new);
 
             let k2 = sys.rhs(t + C2 * hs, &(y + k1 * (A21 * hs)));
             let k3 = sys.rhs(t + C3 * hs, &(y + (k1 * A31 + k2 * A32) * hs));
@@ -218,9 +146,8 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
             let ys = y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * hs;
             let k6 = sys.rhs(t + hs, &ys);
             let y1 = y + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * hs;
-            let t_new = if clipped { t_max } else { t + hs };
             let k7 = sys.rhs(t_new, &y1);
-            self.stats.rhs_evals += 6;
+            self.core.stats.rhs_evals += 6;
 
             let finite = all_finite(&k2)
                 && all_finite(&k3)
@@ -231,43 +158,26 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
                 && all_finite(&k7);
             let err = if finite {
                 let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * hs;
-                error_norm(&e, &y, &y1, &self.tol)
+                error_norm(&e, &y, &y1, &self.core.tol)
             } else {
                 f64::NAN
             };
 
             if !err.is_finite() {
                 // Non-finite values: halve the step and retry.
-                self.stats.rejected += 1;
-                rejects += 1;
-                cause = RejectCause::NonFinite;
-                if self.fixed_step.is_some() || rejects >= self.max_rejections {
-                    return Err(StepError::NonFinite { t });
-                }
+                self.core.reject(RejectCause::NonFinite, &mut attempts)?;
                 h = 0.5 * hs;
                 continue;
             }
 
-            if self.fixed_step.is_some() || err <= 1.0 {
+            if self.core.is_fixed() || err <= 1.0 {
                 // Accept.
-                let mut hnew = if self.fixed_step.is_some() {
-                    h
-                } else {
+                if !self.core.is_fixed() {
                     let fac11 = err.powf(expo1);
-                    let fac = (fac11 / self.facold.powf(self.beta) / self.safety).min(facc1).max(facc2);
+                    let fac = (fac11 / self.facold.powf(self.beta) / self.core.safety).min(facc1).max(facc2);
                     self.facold = err.max(1e-4);
-                    let mut hn = hs / fac;
-                    if cause != RejectCause::None {
-                        hn = hn.min(hs);
-                    }
-                    // Clipping must not shrink the proposal: if the controller would not have
-                    // reduced the clipped step, keep at least the unclipped step size.
-                    if clipped && hn >= hs {
-                        hn = hn.max(h);
-                    }
-                    hn
-                };
-                hnew = hnew.min(self.max_step);
+                    self.core.propose(hs / fac, h, &trial, &attempts);
+                }
                 let ydiff = y1 - y;
                 let bspl = k1 * hs - ydiff;
                 self.rcont = [
@@ -276,71 +186,29 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
                     ydiff - k7 * hs - bspl,
                     (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * hs,
                 ];
-                self.t_prev = t;
-                self.y_prev = y;
-                self.t = t_new;
-                self.y = y1;
+                self.core.accept(&trial, y1);
                 self.k1 = k7;
-                self.h_used = hs;
-                if self.fixed_step.is_none() {
-                    self.h = hnew;
-                }
-                self.stats.accepted += 1;
                 return Ok(());
             }
 
             // Reject.
-            self.stats.rejected += 1;
-            rejects += 1;
-            cause = RejectCause::Error;
-            if rejects >= self.max_rejections {
-                return Err(StepError::TooManyRejections { t });
-            }
+            self.core.reject(RejectCause::Error, &mut attempts)?;
             let fac11 = err.powf(expo1);
-            h = hs / facc1.min(fac11 / self.safety);
+            h = hs / facc1.min(fac11 / self.core.safety);
         }
-    }
-
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &SVector<f64, N> {
-        &self.y
-    }
-
-    fn t_prev(&self) -> f64 {
-        self.t_prev
     }
 
     fn dense(&self, t: f64) -> SVector<f64, N> {
-        if t == self.t || self.h_used == 0.0 {
-            return self.y;
+        if let Some(y) = self.core.dense_at_ends(t) {
+            return y;
         }
-        if t == self.t_prev {
-            return self.y_prev;
-        }
-        let s = (t - self.t_prev) / self.h_used;
+        let s = (t - self.core.t_prev) / self.core.h_used;
         let s1 = 1.0 - s;
         let [r2, r3, r4, r5] = &self.rcont;
-        self.y_prev + (r2 + (r3 + (r4 + r5 * s1) * s) * s1) * s
+        self.core.y_prev + (r2 + (r3 + (r4 + r5 * s1) * s) * s1) * s
     }
 
-    fn set_tolerances(&mut self, tol: Tolerances<N>) {
-        self.tol = tol;
-    }
-
-    fn stats(&self) -> Stats {
-        self.stats
-    }
-
-    fn step_hint(&self) -> f64 {
-        self.h
-    }
-
-    fn set_step_hint(&mut self, h: f64) {
-        self.h = if h > 0.0 && h.is_finite() { h } else { 0.0 };
-    }
+    integrator_core_methods!();
 }
 
 #[cfg(test)]

@@ -25,7 +25,8 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::{all_finite, error_norm, initial_step, min_step, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
+use super::step_core::{integrator_core_methods, step_setting_methods, Attempts, StepCore};
+use super::{all_finite, error_norm, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
 
 /// Matrix product of small fixed-size matrices, written out so that it unrolls and vectorises
 /// (several times faster here than the generic product for 4 x 4).
@@ -130,176 +131,79 @@ pub fn phi_functions<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N,
 /// The EXPRB32 integrator (see the module documentation).
 #[derive(Clone, Copy, Debug)]
 pub struct Exprb32<const N: usize> {
-    tol: Tolerances<N>,
-    t: f64,
-    y: SVector<f64, N>,
-    t_prev: f64,
-    y_prev: SVector<f64, N>,
-    /// Proposed size of the next step (0 = choose automatically).
-    h: f64,
-    max_step: f64,
-    fixed_step: Option<f64>,
-    max_rejections: u32,
-    safety: f64,
-    fac_min: f64,
-    fac_max: f64,
-    stats: Stats,
+    core: StepCore<N>,
 }
 
 impl<const N: usize> Exprb32<N> {
+    step_setting_methods!();
+
     /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
     pub fn new(tol: Tolerances<N>) -> Self {
-        Exprb32 {
-            tol,
-            t: 0.0,
-            y: SVector::zeros(),
-            t_prev: 0.0,
-            y_prev: SVector::zeros(),
-            h: 0.0,
-            max_step: f64::INFINITY,
-            fixed_step: None,
-            max_rejections: 50,
-            safety: 0.9,
-            fac_min: 0.2,
-            fac_max: 10.0,
-            stats: Stats::default(),
-        }
-    }
-
-    /// `Some(h)`: constant steps of size h without error control; `None`: adaptive.
-    pub fn set_fixed_step(&mut self, h: Option<f64>) {
-        self.fixed_step = h.filter(|h| *h > 0.0 && h.is_finite());
-    }
-
-    /// Upper bound on the step size (default: infinity).
-    pub fn set_max_step(&mut self, hmax: f64) {
-        self.max_step = if hmax > 0.0 { hmax } else { f64::INFINITY };
+        Exprb32 { core: StepCore::new(tol, 10.0) }
     }
 }
 
 impl<const N: usize> Integrator<N> for Exprb32<N> {
     fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool) {
-        self.t = t0;
-        self.y = *y0;
-        self.t_prev = t0;
-        self.y_prev = *y0;
-        if !keep_step_hint {
-            self.h = 0.0;
-        }
+        self.core.reset(t0, y0, keep_step_hint);
     }
 
     fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_max: f64) -> Result<(), StepError> {
-        let t = self.t;
+        let t = self.core.t;
         if !(t_max > t) {
             return Ok(());
         }
-        let y = self.y;
+        let y = self.core.y;
         let f0 = sys.rhs(t, &y);
         let (jac, ft) = sys.jacobian(t, &y);
-        self.stats.rhs_evals += 1;
-        self.stats.jac_evals += 1;
+        self.core.stats.rhs_evals += 1;
+        self.core.stats.jac_evals += 1;
         if !(all_finite(&f0) && all_finite(&jac) && all_finite(&ft)) {
             return Err(StepError::NonFinite { t });
         }
-        let mut h = match self.fixed_step {
-            Some(hf) => hf,
-            None if self.h > 0.0 && self.h.is_finite() => self.h,
-            None => {
-                self.stats.rhs_evals += 1;
-                initial_step(sys, t, &y, &f0, &self.tol, 3.0, self.max_step)
-            }
-        };
-        h = h.min(self.max_step);
-        let mut rejects = 0u32;
-        let mut cause = RejectCause::None;
+        let mut h = self.core.first_trial_size(sys, &f0, 3.0);
+        let mut attempts = Attempts::new();
         loop {
-            let remaining = t_max - t;
-            let clipped = t + 1.01 * h >= t_max && remaining <= self.max_step;
-            let hs = if clipped { remaining } else { h };
-            if hs < min_step(t) || !hs.is_finite() {
-                return Err(cause.too_small(t, hs));
-            }
-            let t_new = if clipped { t_max } else { t + hs };
+            let trial = self.core.trial(h, t_max, &attempts)?;
+            let (hs, t_new) = (trial.hs, trial.t_new);
             let [_, p1, p2, p3] = phi_functions(&(jac * hs));
             let u2 = y + p1 * f0 * hs + p2 * ft * (hs * hs);
             let f2 = sys.rhs(t_new, &u2);
-            self.stats.rhs_evals += 1;
+            self.core.stats.rhs_evals += 1;
             let d2 = f2 - f0 - jac * (u2 - y) - ft * hs;
             let corr = p3 * d2 * (2.0 * hs);
             let y1 = u2 + corr;
-            let err = if all_finite(&y1) { error_norm(&corr, &y, &y1, &self.tol) } else { f64::NAN };
+            let err = if all_finite(&y1) { error_norm(&corr, &y, &y1, &self.core.tol) } else { f64::NAN };
             if !err.is_finite() {
-                self.stats.rejected += 1;
-                rejects += 1;
-                cause = RejectCause::NonFinite;
-                if self.fixed_step.is_some() || rejects >= self.max_rejections {
-                    return Err(StepError::NonFinite { t });
-                }
+                self.core.reject(RejectCause::NonFinite, &mut attempts)?;
                 h = 0.5 * hs;
                 continue;
             }
             // The estimate is the local error of the order-2 method: O(h^3).
-            let fac = (err.powf(1.0 / 3.0) / self.safety).clamp(1.0 / self.fac_max, 1.0 / self.fac_min);
-            if self.fixed_step.is_some() || err <= 1.0 {
-                if self.fixed_step.is_none() {
-                    let mut hnew = hs / fac;
-                    if cause != RejectCause::None {
-                        hnew = hnew.min(hs);
-                    }
-                    if clipped && hnew >= hs {
-                        hnew = hnew.max(h);
-                    }
-                    self.h = hnew.min(self.max_step);
-                }
-                self.t_prev = t;
-                self.y_prev = y;
-                self.t = t_new;
-                self.y = y1;
-                self.stats.accepted += 1;
+            let fac = (err.powf(1.0 / 3.0) / self.core.safety).clamp(1.0 / self.core.fac_max, 1.0 / self.core.fac_min);
+            if self.core.is_fixed() || err <= 1.0 {
+                self.core.propose(hs / fac, h, &trial, &attempts);
+                self.core.accept(&trial, y1);
                 return Ok(());
             }
-            self.stats.rejected += 1;
-            rejects += 1;
-            cause = RejectCause::Error;
-            if rejects >= self.max_rejections {
-                return Err(StepError::TooManyRejections { t });
-            }
+            self.core.reject(RejectCause::Error, &mut attempts)?;
             h = hs / fac;
         }
     }
 
-    fn t(&self) -> f64 {
-        self.t
-    }
-    fn y(&self) -> &SVector<f64, N> {
-        &self.y
-    }
-    fn t_prev(&self) -> f64 {
-        self.t_prev
-    }
     /// Linear interpolation between the ends of the last step (exact at both ends only).
     fn dense(&self, t: f64) -> SVector<f64, N> {
-        if t == self.t || self.t == self.t_prev {
-            return self.y;
+        if let Some(y) = self.core.dense_at_ends(t) {
+            return y;
         }
-        let s = (t - self.t_prev) / (self.t - self.t_prev);
-        self.y_prev * (1.0 - s) + self.y * s
+        let c = &self.core;
+        let s = (t - c.t_prev) / (c.t - c.t_prev);
+        c.y_prev * (1.0 - s) + c.y * s
     }
     fn dense_is_accurate(&self) -> bool {
         false
     }
-    fn set_tolerances(&mut self, tol: Tolerances<N>) {
-        self.tol = tol;
-    }
-    fn stats(&self) -> Stats {
-        self.stats
-    }
-    fn step_hint(&self) -> f64 {
-        self.h
-    }
-    fn set_step_hint(&mut self, h: f64) {
-        self.h = if h > 0.0 && h.is_finite() { h } else { 0.0 };
-    }
+    integrator_core_methods!();
 }
 
 #[cfg(test)]

@@ -14,6 +14,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+mod step_core;
 pub mod dopri5;
 pub mod exprb;
 pub mod rodas4;

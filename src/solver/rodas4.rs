@@ -19,7 +19,8 @@
 
 use nalgebra::{Const, DimMin, SMatrix, SVector};
 
-use super::{all_finite, error_norm, initial_step, min_step, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
+use super::step_core::{integrator_core_methods, step_setting_methods, Attempts, StepCore};
+use super::{all_finite, error_norm, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
 
 // ROCOE, METH = 1 (Hairer's rodas.f).
 const C2: f64 = 0.386;
@@ -74,86 +75,38 @@ const H35: f64 = -0.6594389125716872e+01;
 /// nalgebra's LU), which holds for every concrete N.
 #[derive(Clone, Copy, Debug)]
 pub struct Rodas4<const N: usize> {
-    tol: Tolerances<N>,
-    t: f64,
-    y: SVector<f64, N>,
-    t_prev: f64,
-    y_prev: SVector<f64, N>,
-    /// Proposed size of the next step (0 = choose automatically).
-    h: f64,
-    /// Size of the last accepted step (0 after reset).
-    h_used: f64,
+    core: StepCore<N>,
     /// Dense output coefficients (CONT(NN2..), CONT(NN3..) of rodas.f).
     cont: [SVector<f64, N>; 2],
     /// Gustafsson controller memory: last accepted step and its error; count since reset.
     hacc: f64,
     erracc: f64,
     n_acc: u32,
-    max_step: f64,
-    fixed_step: Option<f64>,
-    max_rejections: u32,
-    safety: f64,
-    fac_min: f64,
-    fac_max: f64,
     predictive: bool,
-    stats: Stats,
 }
 
 impl<const N: usize> Rodas4<N> {
+    step_setting_methods!();
+
     /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
     pub fn new(tol: Tolerances<N>) -> Self {
         Rodas4 {
-            tol,
-            t: 0.0,
-            y: SVector::zeros(),
-            t_prev: 0.0,
-            y_prev: SVector::zeros(),
-            h: 0.0,
-            h_used: 0.0,
+            core: StepCore::new(tol, 6.0),
             cont: [SVector::zeros(); 2],
             hacc: 0.0,
             erracc: 1e-2,
             n_acc: 0,
-            max_step: f64::INFINITY,
-            fixed_step: None,
-            max_rejections: 50,
-            safety: 0.9,
-            fac_min: 0.2,
-            fac_max: 6.0,
             predictive: true,
-            stats: Stats::default(),
         }
-    }
-
-    /// Upper bound on the step size (default: infinity). Non-positive or NaN means no bound.
-    pub fn set_max_step(&mut self, hmax: f64) {
-        self.max_step = if hmax > 0.0 { hmax } else { f64::INFINITY };
-    }
-
-    /// `Some(h)`: take constant steps of size h (still clipped at `t_max`), with no error
-    /// control (every finite step is accepted; a non-finite one or a singular matrix is an
-    /// error). `None`: adaptive.
-    pub fn set_fixed_step(&mut self, h: Option<f64>) {
-        self.fixed_step = h.filter(|h| *h > 0.0 && h.is_finite());
-    }
-
-    /// Maximum number of consecutive rejected trial steps within one `step` call (default 50).
-    pub fn set_max_rejections(&mut self, n: u32) {
-        self.max_rejections = n.max(1);
     }
 
     /// Step-size controller settings: safety factor (default 0.9), bounds of h_new/h (default
     /// 0.2 and 6), Gustafsson's predictive controller on/off (default on).
     pub fn set_controller(&mut self, safety: f64, fac_min: f64, fac_max: f64, predictive: bool) {
-        self.safety = safety;
-        self.fac_min = fac_min;
-        self.fac_max = fac_max;
+        self.core.safety = safety;
+        self.core.fac_min = fac_min;
+        self.core.fac_max = fac_max;
         self.predictive = predictive;
-    }
-
-    /// Size of the last accepted step (0 after reset).
-    pub fn last_step_size(&self) -> f64 {
-        self.h_used
     }
 }
 
@@ -162,69 +115,39 @@ where
     Const<N>: DimMin<Const<N>, Output = Const<N>>,
 {
     fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool) {
-        self.t = t0;
-        self.y = *y0;
-        self.t_prev = t0;
-        self.y_prev = *y0;
-        self.h_used = 0.0;
+        self.core.reset(t0, y0, keep_step_hint);
         self.cont = [SVector::zeros(); 2];
         self.hacc = 0.0;
         self.erracc = 1e-2;
         self.n_acc = 0;
-        if !keep_step_hint {
-            self.h = 0.0;
-        }
     }
 
     fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_max: f64) -> Result<(), StepError> {
-        let t = self.t;
+        let t = self.core.t;
         if !(t_max > t) {
             return Ok(());
         }
-        let y = self.y;
+        let y = self.core.y;
         let f0 = sys.rhs(t, &y);
         let (jac, ft) = sys.jacobian(t, &y);
-        self.stats.rhs_evals += 1;
-        self.stats.jac_evals += 1;
+        self.core.stats.rhs_evals += 1;
+        self.core.stats.jac_evals += 1;
         if !(all_finite(&f0) && all_finite(&jac) && all_finite(&ft)) {
             return Err(StepError::NonFinite { t });
         }
-        let mut h = match self.fixed_step {
-            Some(hf) => hf,
-            None => {
-                if !(self.h > 0.0 && self.h.is_finite()) {
-                    self.stats.rhs_evals += 1;
-                    initial_step(sys, t, &y, &f0, &self.tol, 4.0, self.max_step)
-                } else {
-                    self.h
-                }
-            }
-        };
-        h = h.min(self.max_step);
-        let fac1 = 1.0 / self.fac_min; // 5
-        let fac2 = 1.0 / self.fac_max; // 1/6
-        let mut rejects: u32 = 0;
-        let mut cause = RejectCause::None;
+        let mut h = self.core.first_trial_size(sys, &f0, 4.0);
+        let fac1 = 1.0 / self.core.fac_min; // 5
+        let fac2 = 1.0 / self.core.fac_max; // 1/6
+        let mut attempts = Attempts::new();
         let ident = SMatrix::<f64, N, N>::identity();
         loop {
-            let remaining = t_max - t;
-            let stretch = if self.fixed_step.is_some() { 1.0 + 1e-9 } else { 1.01 };
-            let clipped = t + stretch * h >= t_max && remaining <= self.max_step;
-            let hs = if clipped { remaining } else { h };
-            if hs < min_step(t) || !hs.is_finite() {
-                return Err(cause.too_small(t, hs));
-            }
-            let t_new = if clipped { t_max } else { t + hs };
+            let trial = self.core.trial(h, t_max, &attempts)?;
+            let (hs, t_new) = (trial.hs, trial.t_new);
 
             // Iteration matrix E = 1/(h gamma) I - J, factorised once for all stages.
             let lu = (ident * (1.0 / (hs * GAMMA)) - jac).lu();
             if !lu.is_invertible() {
-                self.stats.rejected += 1;
-                rejects += 1;
-                cause = RejectCause::Singular;
-                if self.fixed_step.is_some() || rejects >= self.max_rejections {
-                    return Err(StepError::SingularMatrix { t });
-                }
+                self.core.reject(RejectCause::Singular, &mut attempts)?;
                 h = 0.5 * hs;
                 continue;
             }
@@ -252,113 +175,61 @@ where
             let k6 = solve(f + (k1 * C61 + k2 * C62 + k3 * C63 + k4 * C64 + k5 * C65) * inv_h);
             // New solution (order 4); k6 is the error estimate.
             let y1 = y6 + k6;
-            self.stats.rhs_evals += 5;
+            self.core.stats.rhs_evals += 5;
 
             let err = if ok && all_finite(&y1) && all_finite(&k6) {
-                error_norm(&k6, &y, &y1, &self.tol)
+                error_norm(&k6, &y, &y1, &self.core.tol)
             } else {
                 f64::NAN
             };
             if !err.is_finite() {
-                self.stats.rejected += 1;
-                rejects += 1;
-                cause = RejectCause::NonFinite;
-                if self.fixed_step.is_some() || rejects >= self.max_rejections {
-                    return Err(StepError::NonFinite { t });
-                }
+                self.core.reject(RejectCause::NonFinite, &mut attempts)?;
                 h = 0.5 * hs;
                 continue;
             }
 
-            let mut fac = (err.powf(0.25) / self.safety).min(fac1).max(fac2);
-            if self.fixed_step.is_some() || err <= 1.0 {
+            let mut fac = (err.powf(0.25) / self.core.safety).min(fac1).max(fac2);
+            if self.core.is_fixed() || err <= 1.0 {
                 // Accept.
-                let mut hnew = hs / fac;
-                if self.fixed_step.is_none() {
+                if !self.core.is_fixed() {
                     if self.predictive {
                         if self.n_acc >= 1 {
-                            let facgus = (self.hacc / hs) * (err * err / self.erracc).powf(0.25) / self.safety;
+                            let facgus = (self.hacc / hs) * (err * err / self.erracc).powf(0.25) / self.core.safety;
                             let facgus = facgus.min(fac1).max(fac2);
                             fac = fac.max(facgus);
-                            hnew = hs / fac;
                         }
                         self.hacc = hs;
                         self.erracc = err.max(1e-2);
                     }
-                    if cause != RejectCause::None {
-                        hnew = hnew.min(hs);
-                    }
-                    // Clipping must not shrink the proposal (see Dopri5).
-                    if clipped && hnew >= hs {
-                        hnew = hnew.max(h);
-                    }
-                    self.h = hnew.min(self.max_step);
+                    self.core.propose(hs / fac, h, &trial, &attempts);
                 }
                 self.cont = [
                     k1 * H21 + k2 * H22 + k3 * H23 + k4 * H24 + k5 * H25,
                     k1 * H31 + k2 * H32 + k3 * H33 + k4 * H34 + k5 * H35,
                 ];
-                self.t_prev = t;
-                self.y_prev = y;
-                self.t = t_new;
-                self.y = y1;
-                self.h_used = hs;
+                self.core.accept(&trial, y1);
                 self.n_acc = self.n_acc.saturating_add(1);
-                self.stats.accepted += 1;
                 return Ok(());
             }
 
             // Reject.
-            self.stats.rejected += 1;
-            rejects += 1;
-            cause = RejectCause::Error;
-            if rejects >= self.max_rejections {
-                return Err(StepError::TooManyRejections { t });
-            }
+            self.core.reject(RejectCause::Error, &mut attempts)?;
             h = hs / fac;
         }
     }
 
-    fn t(&self) -> f64 {
-        self.t
-    }
-
-    fn y(&self) -> &SVector<f64, N> {
-        &self.y
-    }
-
-    fn t_prev(&self) -> f64 {
-        self.t_prev
-    }
-
     /// rodas.f CONTRO: y(s) = (1-s) y0 + s (y1 + (1-s) (c2 + s c3)), s = (t - t_prev)/h.
     fn dense(&self, t: f64) -> SVector<f64, N> {
-        if t == self.t || self.h_used == 0.0 {
-            return self.y;
+        if let Some(y) = self.core.dense_at_ends(t) {
+            return y;
         }
-        if t == self.t_prev {
-            return self.y_prev;
-        }
-        let s = (t - self.t_prev) / self.h_used;
+        let c = &self.core;
+        let s = (t - c.t_prev) / c.h_used;
         let s1 = 1.0 - s;
-        self.y_prev * s1 + (self.y + (self.cont[0] + self.cont[1] * s) * s1) * s
+        c.y_prev * s1 + (c.y + (self.cont[0] + self.cont[1] * s) * s1) * s
     }
 
-    fn set_tolerances(&mut self, tol: Tolerances<N>) {
-        self.tol = tol;
-    }
-
-    fn stats(&self) -> Stats {
-        self.stats
-    }
-
-    fn step_hint(&self) -> f64 {
-        self.h
-    }
-
-    fn set_step_hint(&mut self, h: f64) {
-        self.h = if h > 0.0 && h.is_finite() { h } else { 0.0 };
-    }
+    integrator_core_methods!();
 }
 
 #[cfg(test)]
