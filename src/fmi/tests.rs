@@ -1039,10 +1039,13 @@ fn me_end_stop_sets_position_and_velocity() {
 
 /// Directional derivatives through fmi2GetDirectionalDerivative against central differences of
 /// fmi2GetDerivatives and fmi2GetReal, every state and input seed, in every mode.
+/// (label, compressible, p_s, x0, unused, states [x, v, p1, p2]) of one case.
+type DerivativeCase = (&'static str, bool, f64, f64, f64, [f64; 4]);
+
 #[test]
 fn me_directional_derivatives_match_finite_differences() {
     let outs: Vec<u32> = DER_VRS.iter().chain(OUTS.iter()).copied().collect();
-    let cases: [(&str, bool, f64, f64, f64, [f64; 4]); 5] = [
+    let cases: [DerivativeCase; 5] = [
         ("sliding forward", false, 6.9e4, 0.01, 0.0, [0.01, 0.05, 0.0, 0.0]),
         ("sliding backward", false, -6.9e4, 0.0, 0.0, [0.01, -0.05, 0.0, 0.0]),
         ("stuck", false, 1e4, 0.0, 0.0, [0.01, 0.0, 0.0, 0.0]),

@@ -154,13 +154,7 @@ impl<const N: usize> Integrator<N> for Exprb32<N> {
             return Ok(());
         }
         let y = self.core.y;
-        let f0 = sys.rhs(t, &y);
-        let (jac, ft) = sys.jacobian(t, &y);
-        self.core.stats.rhs_evals += 1;
-        self.core.stats.jac_evals += 1;
-        if !(all_finite(&f0) && all_finite(&jac) && all_finite(&ft)) {
-            return Err(StepError::NonFinite { t });
-        }
+        let (f0, jac, ft) = self.core.linearise(sys)?;
         let mut h = self.core.first_trial_size(sys, &f0, 3.0);
         let mut attempts = Attempts::new();
         loop {

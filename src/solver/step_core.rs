@@ -6,9 +6,9 @@
 // `!(a > b)` is used deliberately so that NaN takes the safe branch.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
-use super::{initial_step, min_step, OdeSystem, RejectCause, Stats, StepError, Tolerances};
+use super::{all_finite, initial_step, min_step, OdeSystem, RejectCause, Stats, StepError, Tolerances};
 
 /// State and settings common to the integrators. Plain data (`Copy`).
 #[derive(Clone, Copy, Debug)]
@@ -104,6 +104,24 @@ impl<const N: usize> StepCore<N> {
         if !keep_step_hint {
             self.h = 0.0;
         }
+    }
+
+    /// f, df/dy and df/dt at the current point, for the methods that linearise there once per
+    /// step (two counted evaluations); an error if any of them is not finite.
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn linearise<S: OdeSystem<N>>(
+        &mut self,
+        sys: &S,
+    ) -> Result<(SVector<f64, N>, SMatrix<f64, N, N>, SVector<f64, N>), StepError> {
+        let (t, y) = (self.t, self.y);
+        let f0 = sys.rhs(t, &y);
+        let (jac, ft) = sys.jacobian(t, &y);
+        self.stats.rhs_evals += 1;
+        self.stats.jac_evals += 1;
+        if !(all_finite(&f0) && all_finite(&jac) && all_finite(&ft)) {
+            return Err(StepError::NonFinite { t });
+        }
+        Ok((f0, jac, ft))
     }
 
     pub(crate) fn is_fixed(&self) -> bool {
