@@ -256,16 +256,6 @@ mod tests {
         }
     }
 
-    struct NanRhs;
-    impl OdeSystem<2> for NanRhs {
-        fn rhs(&self, t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
-            if t > 0.5 { SVector::<f64, 2>::new(f64::NAN, 0.0) } else { -y }
-        }
-        fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
-            (-SMatrix::<f64, 2, 2>::identity(), SVector::zeros())
-        }
-    }
-
     fn tol<const N: usize>(rtol: f64, atol: f64) -> Tolerances<N> {
         Tolerances { rtol, atol: SVector::repeat(atol) }
     }
@@ -359,103 +349,8 @@ mod tests {
         assert!(rel < 1e-6);
     }
 
-    #[test]
-    fn clipping_lands_exactly() {
-        let mut d = Dopri5::<2>::new(tol(1e-8, 1e-10));
-        d.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
-        // Free run first to get a large step proposal.
-        d.step(&Rot, 1.0).unwrap();
-        d.step(&Rot, 1.0).unwrap();
-        let t0 = d.t();
-        let h_before = d.step_hint();
-        assert!(h_before > 0.01);
-        for k in 1..=100 {
-            let tk = t0 + 0.001 * k as f64;
-            d.step(&Rot, tk).unwrap();
-            assert_eq!(d.t(), tk);
-            // Clipping does not shrink the proposal.
-            assert!(d.step_hint() >= h_before * 0.999, "{} < {}", d.step_hint(), h_before);
-        }
-        let ex = rot_exact(d.t());
-        assert!((d.y() - ex).amax() < 1e-8);
-    }
 
-    #[test]
-    fn dense_exact_at_ends() {
-        let mut d = Dopri5::<2>::new(tol(1e-6, 1e-8));
-        d.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
-        assert_eq!(d.dense(0.0), SVector::<f64, 2>::new(1.0, 0.0));
-        for _ in 0..5 {
-            let y_before = *d.y();
-            d.step(&Rot, 3.0).unwrap();
-            assert_eq!(d.dense(d.t_prev()), y_before);
-            assert_eq!(d.dense(d.t()), *d.y());
-            // And continuous up to rounding near the ends.
-            let h = d.t() - d.t_prev();
-            // |y'| <= 1.01 |y| <= 1.01 here.
-            assert!((d.dense(d.t() - 1e-9 * h) - d.y()).amax() < 1.1e-9 * h + 1e-15);
-            assert!((d.dense(d.t_prev() + 1e-9 * h) - y_before).amax() < 1.1e-9 * h + 1e-15);
-        }
-    }
 
-    #[test]
-    fn nan_gives_error_and_keeps_state() {
-        let mut d = Dopri5::<2>::new(tol(1e-6, 1e-8));
-        d.reset(0.0, &SVector::<f64, 2>::new(1.0, 2.0), false);
-        let mut res = Ok(());
-        for _ in 0..1000 {
-            res = d.step(&NanRhs, 2.0);
-            if res.is_err() {
-                break;
-            }
-        }
-        let snap = d;
-        assert!(matches!(res, Err(StepError::NonFinite { .. })), "{res:?}");
-        assert!(d.t() <= 0.5 && d.t() > 0.4, "t = {}", d.t());
-        assert!(d.y().iter().all(|x| x.is_finite()));
-        assert_eq!(d.t(), snap.t());
-        assert_eq!(d.y(), snap.y());
-        // Retrying fails again without touching the state.
-        assert!(d.step(&NanRhs, 2.0).is_err());
-        assert_eq!(d.t(), snap.t());
-        assert_eq!(*d.y(), *snap.y());
-        // NaN at the initial point.
-        d.reset(1.0, &SVector::<f64, 2>::new(1.0, 2.0), false);
-        assert_eq!(d.step(&NanRhs, 2.0), Err(StepError::NonFinite { t: 1.0 }));
-        assert_eq!(d.t(), 1.0);
-    }
 
-    #[test]
-    fn copy_reproduces_bit_for_bit() {
-        let mut a = Dopri5::<2>::new(tol(1e-7, 1e-9));
-        a.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
-        for _ in 0..7 {
-            a.step(&Rot, 10.0).unwrap();
-        }
-        let mut b = a;
-        for _ in 0..20 {
-            a.step(&Rot, 10.0).unwrap();
-            b.step(&Rot, 10.0).unwrap();
-            assert_eq!(a.t().to_bits(), b.t().to_bits());
-            assert_eq!(a.y(), b.y());
-        }
-        // reset with keep_step_hint keeps the proposal.
-        let h = a.step_hint();
-        a.reset(a.t(), &a.y().clone(), true);
-        assert_eq!(a.step_hint(), h);
-        a.reset(a.t(), &a.y().clone(), false);
-        assert_eq!(a.step_hint(), 0.0);
-    }
 
-    #[test]
-    fn max_step_is_respected() {
-        let mut d = Dopri5::<2>::new(tol(1e-4, 1e-6));
-        d.set_max_step(0.01);
-        d.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
-        while d.t() < 1.0 {
-            d.step(&Rot, 1.0).unwrap();
-            assert!(d.t() - d.t_prev() <= 0.01 * 1.0000001);
-        }
-        assert!(d.stats().accepted >= 100);
-    }
 }

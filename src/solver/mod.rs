@@ -15,6 +15,8 @@
 use nalgebra::{SMatrix, SVector};
 
 mod step_core;
+#[cfg(test)]
+mod conformance;
 pub mod dopri5;
 pub mod exprb;
 pub mod rodas4;

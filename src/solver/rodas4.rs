@@ -309,16 +309,6 @@ mod tests {
         }
     }
 
-    struct NanRhs;
-    impl OdeSystem<2> for NanRhs {
-        fn rhs(&self, t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
-            if t > 0.5 { SVector::<f64, 2>::new(f64::NAN, 0.0) } else { -y }
-        }
-        fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
-            (-SMatrix::<f64, 2, 2>::identity(), SVector::zeros())
-        }
-    }
-
     /// J = 1/(h gamma) I for every h: the iteration matrix is always singular.
     struct SingularJac;
     impl OdeSystem<1> for SingularJac {
@@ -468,61 +458,8 @@ mod tests {
         assert!(d.stats().accepted > 10 * r.stats().accepted);
     }
 
-    #[test]
-    fn clipping_lands_exactly() {
-        let mut r = Rodas4::<2>::new(tol(1e-8, 1e-10));
-        r.reset(0.0, &SVector::<f64, 2>::new(0.0, 1.0), false);
-        r.step(&NonLin, 1.0).unwrap();
-        r.step(&NonLin, 1.0).unwrap();
-        let t0 = r.t();
-        let h_before = r.step_hint();
-        assert!(h_before > 0.002);
-        for k in 1..=100 {
-            let tk = t0 + 0.001 * k as f64;
-            r.step(&NonLin, tk).unwrap();
-            assert_eq!(r.t(), tk);
-            assert!(r.step_hint() >= h_before * 0.999, "{} < {}", r.step_hint(), h_before);
-        }
-        let t = r.t();
-        assert!((r.y() - SVector::<f64, 2>::new(t.sin(), t.cos())).amax() < 1e-7);
-    }
 
-    #[test]
-    fn dense_exact_at_ends() {
-        let mut r = Rodas4::<2>::new(tol(1e-6, 1e-8));
-        r.reset(0.0, &SVector::<f64, 2>::new(0.0, 1.0), false);
-        assert_eq!(r.dense(0.0), SVector::<f64, 2>::new(0.0, 1.0));
-        for _ in 0..5 {
-            let y_before = *r.y();
-            r.step(&NonLin, 3.0).unwrap();
-            assert_eq!(r.dense(r.t_prev()), y_before);
-            assert_eq!(r.dense(r.t()), *r.y());
-            let h = r.t() - r.t_prev();
-            // |y'| = 1 on the exact solution.
-            assert!((r.dense(r.t() - 1e-9 * h) - r.y()).amax() < 1.1e-9 * h + 1e-15);
-            assert!((r.dense(r.t_prev() + 1e-9 * h) - y_before).amax() < 1.1e-9 * h + 1e-15);
-        }
-    }
 
-    #[test]
-    fn nan_gives_error_and_keeps_state() {
-        let mut r = Rodas4::<2>::new(tol(1e-6, 1e-8));
-        r.reset(0.0, &SVector::<f64, 2>::new(1.0, 2.0), false);
-        let mut res = Ok(());
-        for _ in 0..1000 {
-            let before = r;
-            res = r.step(&NanRhs, 2.0);
-            if res.is_err() {
-                assert_eq!(r.t(), before.t());
-                assert_eq!(r.y(), before.y());
-                assert_eq!(r.t_prev(), before.t_prev());
-                break;
-            }
-        }
-        assert!(matches!(res, Err(StepError::NonFinite { .. })), "{res:?}");
-        assert!(r.t() <= 0.5 && r.t() > 0.4, "t = {}", r.t());
-        assert!(r.y().iter().all(|x| x.is_finite()));
-    }
 
     #[test]
     fn singular_matrix_is_bounded() {
@@ -542,35 +479,5 @@ mod tests {
         assert_eq!(r.y()[0], 1.0);
     }
 
-    #[test]
-    fn too_many_rejections() {
-        let mut r = Rodas4::<2>::new(tol(1e-12, 1e-14));
-        r.set_max_rejections(2);
-        r.set_step_hint(10.0);
-        r.reset(0.0, &SVector::<f64, 2>::new(0.0, 1.0), true);
-        assert_eq!(r.step(&NonLin, 100.0), Err(StepError::TooManyRejections { t: 0.0 }));
-        assert_eq!(r.t(), 0.0);
-    }
 
-    #[test]
-    fn copy_reproduces_bit_for_bit() {
-        let mut a = Rodas4::<2>::new(tol(1e-7, 1e-9));
-        a.reset(0.0, &SVector::<f64, 2>::new(0.0, 1.0), false);
-        for _ in 0..7 {
-            a.step(&NonLin, 10.0).unwrap();
-        }
-        let mut b = a;
-        for _ in 0..20 {
-            a.step(&NonLin, 10.0).unwrap();
-            b.step(&NonLin, 10.0).unwrap();
-            assert_eq!(a.t().to_bits(), b.t().to_bits());
-            assert_eq!(a.y(), b.y());
-            assert_eq!(a.dense(0.5 * (a.t() + a.t_prev())), b.dense(0.5 * (b.t() + b.t_prev())));
-        }
-        let h = a.step_hint();
-        a.reset(a.t(), &a.y().clone(), true);
-        assert_eq!(a.step_hint(), h);
-        a.reset(a.t(), &a.y().clone(), false);
-        assert_eq!(a.step_hint(), 0.0);
-    }
 }
