@@ -658,83 +658,63 @@ fn unavailable(func: &str, kind: &str) -> FmiError {
     FmiError::StatusUnavailable(format!("{func}: {kind} is not available from this function"))
 }
 
+/// The five fmi2Get*Status functions: check the kind and the pointer, then store what `answer`
+/// gives for that kind (`Ok(None)`: this function does not provide it).
+unsafe fn get_status<T>(
+    c: fmi2Component,
+    func: &'static str,
+    s: fmi2StatusKind,
+    value: *mut T,
+    answer: impl FnOnce(&Instance, &'static str) -> FmiResult<Option<T>>,
+) -> fmi2Status {
+    guarded(c, func, allowed::GET_STATUS, || format!("s = {s}"), |i| {
+        let kind = status_kind_name(s)?;
+        if value.is_null() {
+            return Err(FmiError::NullPointer { func, arg: "value" });
+        }
+        match answer(i, kind)? {
+            Some(v) => {
+                *value = v;
+                Ok(Status::Ok)
+            }
+            None => Err(unavailable(func, kind)),
+        }
+    })
+}
+
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
     const F: &str = "fmi2GetStatus";
-    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |i| {
-        let kind = status_kind_name(s)?;
-        if value.is_null() {
-            return Err(FmiError::NullPointer { func: F, arg: "value" });
-        }
-        match s {
-            sys::fmi2StatusKind_fmi2DoStepStatus => {
-                *value = i.s.last_step_status.to_fmi();
-                Ok(Status::Ok)
-            }
-            sys::fmi2StatusKind_fmi2PendingStatus => Err(FmiError::StatusUnavailable(format!(
-                "{F}: {kind}: no asynchronous step is pending (fmi2DoStep never returns fmi2Pending)"
-            ))),
-            _ => Err(unavailable(F, kind)),
-        }
+    get_status(c, F, s, value, |i, kind| match s {
+        sys::fmi2StatusKind_fmi2DoStepStatus => Ok(Some(i.s.last_step_status.to_fmi())),
+        sys::fmi2StatusKind_fmi2PendingStatus => Err(FmiError::StatusUnavailable(format!(
+            "{F}: {kind}: no asynchronous step is pending (fmi2DoStep never returns fmi2Pending)"
+        ))),
+        _ => Ok(None),
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
-    const F: &str = "fmi2GetRealStatus";
-    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |i| {
-        let kind = status_kind_name(s)?;
-        if value.is_null() {
-            return Err(FmiError::NullPointer { func: F, arg: "value" });
-        }
-        if s == sys::fmi2StatusKind_fmi2LastSuccessfulTime {
-            *value = i.s.last_successful_time;
-            Ok(Status::Ok)
-        } else {
-            Err(unavailable(F, kind))
-        }
+    get_status(c, "fmi2GetRealStatus", s, value, |i, _| {
+        Ok((s == sys::fmi2StatusKind_fmi2LastSuccessfulTime).then_some(i.s.last_successful_time))
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
-    const F: &str = "fmi2GetIntegerStatus";
-    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |_| {
-        let kind = status_kind_name(s)?;
-        if value.is_null() {
-            return Err(FmiError::NullPointer { func: F, arg: "value" });
-        }
-        Err(unavailable(F, kind))
-    })
+    get_status(c, "fmi2GetIntegerStatus", s, value, |_, _| Ok(None))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
-    const F: &str = "fmi2GetBooleanStatus";
-    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |_| {
-        let kind = status_kind_name(s)?;
-        if value.is_null() {
-            return Err(FmiError::NullPointer { func: F, arg: "value" });
-        }
-        if s == sys::fmi2StatusKind_fmi2Terminated {
-            *value = 0; // the slave never asks to end the simulation
-            Ok(Status::Ok)
-        } else {
-            Err(unavailable(F, kind))
-        }
-    })
+    // The slave never asks to end the simulation.
+    get_status(c, "fmi2GetBooleanStatus", s, value, |_, _| Ok((s == sys::fmi2StatusKind_fmi2Terminated).then_some(0)))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
-    const F: &str = "fmi2GetStringStatus";
-    guarded(c, F, allowed::GET_STATUS, || format!("s = {s}"), |_| {
-        let kind = status_kind_name(s)?;
-        if value.is_null() {
-            return Err(FmiError::NullPointer { func: F, arg: "value" });
-        }
-        Err(unavailable(F, kind))
-    })
+    get_status(c, "fmi2GetStringStatus", s, value, |_, _| Ok(None))
 }
 
 // ================================================================================================
