@@ -644,13 +644,21 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> FmiResult<Status> {
         let mut m = Actuator::new(self.s.params)?;
+        // Valid parameters that the model itself flags (fmi2Warning, logStatusWarning).
+        let status = match m.divergence_warning() {
+            Some(w) => {
+                self.log.log(sys::fmi2Status_fmi2Warning, LogCat::StatusWarning, &format!("fmi2ExitInitializationMode: {w}"));
+                Status::Warning
+            }
+            None => Status::Ok,
+        };
         if self.is_me() {
             // Event Mode follows: the initial mode is decided by fmi2NewDiscreteStates.
             m.me_set_inputs(self.s.u)?;
             self.model = Some(m);
             self.s.phase = Phase::EventMode;
             self.s.last_successful_time = self.s.start_time;
-            return Ok(Status::Ok);
+            return Ok(status);
         }
         m.set_inputs(self.s.u, self.s.du)?;
         self.model = Some(m);
@@ -658,7 +666,7 @@ impl Instance {
         self.s.last_successful_time = self.s.start_time;
         self.s.last_step_status = StepStatus::Ok;
         self.flush_events();
-        Ok(Status::Ok)
+        Ok(status)
     }
 
     pub fn terminate(&mut self) -> FmiResult<Status> {
@@ -838,9 +846,11 @@ impl Instance {
                 }
             }
         }
+        let mut warning = None;
         if let Some(m) = self.model.as_mut() {
             if params_changed {
                 m.set_params(params)?; // validated; nothing changes on error
+                warning = m.divergence_warning();
             }
             if inputs_changed {
                 // cannot fail: values checked finite above
@@ -855,6 +865,10 @@ impl Instance {
         self.s.params = params;
         self.s.u = u;
         self.flush_events();
+        if let Some(w) = warning {
+            self.log.log(sys::fmi2Status_fmi2Warning, LogCat::StatusWarning, &format!("tuned parameters: {w}"));
+            return Ok(Status::Warning);
+        }
         Ok(Status::Ok)
     }
 

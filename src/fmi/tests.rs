@@ -616,6 +616,58 @@ fn vacuum_warning_once_per_step() {
     assert_eq!(s, WARNING);
 }
 
+/// The linearized law (3) with xi above xi_cr (11.04 s/m at the defaults) diverges: a warning at
+/// fmi2ExitInitializationMode (CS and ME) and when tuning gets there, not an error; the defaults
+/// and the other laws give none.
+#[test]
+fn divergence_warning_for_the_linearized_law_with_negative_damping() {
+    let set_law = |f: &Fmu, law: i32| {
+        let r = vr::FRICTION_MODEL;
+        assert_eq!(unsafe { fmi2SetInteger(f.c, &r, 1, &law) }, OK);
+    };
+    let warnings = |f: &Fmu| -> Vec<Msg> { f.messages().into_iter().filter(|m| m.1 == "logStatusWarning").collect() };
+    for me in [false, true] {
+        let f = if me { Fmu::me() } else { Fmu::new() };
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+        }
+        set_law(&f, 3);
+        assert_eq!(f.set_real(&[vr::XI], &[12.0]), OK);
+        f.clear();
+        assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, WARNING, "me = {me}");
+        let w = warnings(&f);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(w[0].0, WARNING);
+        assert!(w[0].2.starts_with("fmi2ExitInitializationMode: friction_model 3") && w[0].2.contains("grows without bound"), "{}", w[0].2);
+        assert_eq!(f.phase(), if me { Phase::EventMode } else { Phase::StepComplete });
+    }
+    // Law 2 with the same lag: stick-slip, no warning.
+    let f = Fmu::new();
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+    }
+    assert_eq!(f.set_real(&[vr::XI], &[12.0]), OK);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+    assert!(warnings(&f).is_empty());
+    // Law 3 at the defaults: none; tuning xi past xi_cr between steps: a warning from fmi2SetReal.
+    let f = Fmu::new();
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2EnterInitializationMode(f.c), OK);
+    }
+    set_law(&f, 3);
+    assert_eq!(unsafe { fmi2ExitInitializationMode(f.c) }, OK);
+    assert_eq!(f.step(0.0, 1e-3), OK);
+    assert_eq!(f.set_real(&[vr::XI], &[12.0]), WARNING);
+    let w = warnings(&f);
+    assert!(w.len() == 1 && w[0].2.starts_with("tuned parameters: friction_model 3"), "{w:?}");
+    assert_eq!(f.real(vr::XI), 12.0);
+    assert_eq!(f.set_real(&[vr::XI], &[3.937]), OK);
+    assert_eq!(f.step(1e-3, 1e-3), OK);
+}
+
 #[test]
 fn panic_becomes_fatal() {
     let f = Fmu::new();

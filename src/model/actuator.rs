@@ -717,6 +717,10 @@ impl Actuator {
     pub fn linear(&self) -> Linear {
         linear(&self.p)
     }
+    /// See [`super::analysis::divergence_warning`].
+    pub fn divergence_warning(&self) -> Option<String> {
+        super::analysis::divergence_warning(&self.p)
+    }
     /// True while the Zeno guard holds the piston.
     pub fn zeno_hold(&self) -> bool {
         self.zeno_hold

@@ -1,6 +1,6 @@
 //! Linear analysis of MODEL.md section 4 (paper eq. 5-7 and 16-25, rederived).
 
-use super::params::Resolved;
+use super::params::{FrictionModel, Resolved};
 
 /// The linear figures. Where a figure is undefined it is 0 (see each field).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -47,10 +47,51 @@ pub fn linear(p: &Resolved) -> Linear {
     }
 }
 
+/// A warning for parameters whose motion grows without bound: the linearized friction law (3)
+/// keeps its velocity coefficient delta - xi*F0 at every speed, so with D < 0 the sliding
+/// dynamics have negative damping (MODEL.md section 4) and the velocity grows about as
+/// exp(-D/M t) until the integration fails on overflow. The other laws with a lag term only
+/// soften near v = 0 (stick-slip, not divergence). `None` when there is nothing to say.
+pub fn divergence_warning(p: &Resolved) -> Option<String> {
+    if p.law != FrictionModel::Linearized {
+        return None;
+    }
+    let l = linear(p);
+    if l.d.is_nan() || l.d >= 0.0 {
+        return None;
+    }
+    Some(format!(
+        "friction_model 3 (linearized) with negative linear damping D = c + c_h + delta - xi*F0 = {:e} N s/m \
+         (xi = {} s/m is above xi_cr = {} s/m): once the piston slides, its velocity grows without bound, \
+         about as exp({:e} * t/s), and the simulation fails when it overflows",
+        l.d,
+        p.xi,
+        l.xi_cr,
+        -l.d / p.m
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::model::params::Params;
+
+    #[test]
+    fn divergence_warning_only_for_the_linearized_law_with_negative_damping() {
+        let base = Params { friction_model: 3, ..Params::default() };
+        assert_eq!(divergence_warning(&base.resolve().unwrap()), None, "defaults: D = 145 N s/m > 0");
+        // xi_cr = (c + c_h + delta)/F0 = 225.28/20.4 = 11.04 s/m at the defaults.
+        let unstable = Params { xi: 12.0, ..base }.resolve().unwrap();
+        let l = linear(&unstable);
+        assert!(l.d < 0.0 && (l.xi_cr - 11.0431).abs() < 1e-3, "{l:?}");
+        let w = divergence_warning(&unstable).expect("a warning");
+        assert!(w.contains("grows without bound") && w.contains("xi = 12 s/m"), "{w}");
+        assert_eq!(divergence_warning(&Params { xi: 11.0, ..base }.resolve().unwrap()), None);
+        // The same lag with another law is stick-slip, not divergence.
+        for law in [1, 2, 4, 5, 6] {
+            assert_eq!(divergence_warning(&Params { friction_model: law, xi: 12.0, ..base }.resolve().unwrap()), None, "law {law}");
+        }
+    }
 
     #[test]
     fn defaults_match_model_md() {
