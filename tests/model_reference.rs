@@ -322,3 +322,36 @@ fn bad_inputs_and_times_are_rejected() {
     assert!(a.advance(f64::NAN).is_err());
     assert_eq!(a.time(), 1.0);
 }
+
+/// A sliding mode decided from rest at some instant is re-decided when the inputs change at that
+/// same instant (nothing has moved yet): the mode always follows the inputs that are set, as in
+/// Model Exchange, with no spurious velocity-zero event right after the start.
+#[test]
+fn mode_decided_at_rest_follows_inputs_changed_at_the_same_instant() {
+    // Compressible, chamber 2 pressurised: with zero inputs the piston breaks away backward...
+    let p = Params { compressible: true, p1_0: 2e4, p2_0: 9e4, ..Params::default() };
+    let mut a = Actuator::new(p).unwrap();
+    assert_eq!(a.outputs().mode, -1);
+    // ...but a large external force pushes it forward: decided at once, before any step.
+    a.set_inputs(Inputs { p_s: 0.0, p_o: 0.0, f_ext: 300.0 }, Inputs::default()).unwrap();
+    let o = a.outputs();
+    assert_eq!((o.mode, o.v), (1, 0.0));
+    assert!(o.a > 0.0, "{o:?}");
+    a.clear_events();
+    a.advance(1e-3).unwrap();
+    assert!(a.events().is_empty(), "{:?}", a.events().events());
+    assert!(a.outputs().v > 0.0);
+
+    // Incompressible: a supply step breaks away; taking it back at the same instant leaves the
+    // piston stuck, exactly where it was.
+    let mut a = Actuator::new(Params::default()).unwrap();
+    a.set_inputs(step_input(), Inputs::default()).unwrap();
+    assert_eq!(a.outputs().mode, 1);
+    a.set_inputs(Inputs::default(), Inputs::default()).unwrap();
+    assert_eq!(a.outputs().mode, 0);
+    a.clear_events();
+    a.advance(0.1).unwrap();
+    let o = a.outputs();
+    assert_eq!((o.mode, o.x, o.v, o.a), (0, 0.0, 0.0, 0.0));
+    assert!(a.events().is_empty(), "{:?}", a.events().events());
+}

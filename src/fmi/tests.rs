@@ -701,8 +701,10 @@ fn logging_categories_and_events() {
         assert_eq!(fmi2SetDebugLogging(f.c, 1, 1, cats.as_ptr()), OK);
     }
     f.clear();
+    // Slide for 50 ms, then take the supply away: the piston slows down and sticks.
+    assert_eq!(f.step(0.0, 0.05), OK);
     f.set_real(&[vr::P_S], &[0.0]);
-    let mut t = 0.0;
+    let mut t = 0.05;
     for _ in 0..200 {
         f.step(t, 5e-3);
         t += 5e-3;

@@ -494,9 +494,11 @@ impl Actuator {
         Ok(())
     }
 
-    /// Discrete decision at the current time for a piston at rest.
+    /// Discrete decision at the current time for a piston at rest: stuck, or in a sliding mode
+    /// decided at this same instant from rest (v is still exactly 0: nothing has been integrated
+    /// since), which the current inputs may overturn. A moving piston keeps its mode.
     fn settle(&mut self) {
-        if self.disc.mode != 0 || self.zeno_hold {
+        if self.st.v != 0.0 || self.zeno_hold {
             return;
         }
         let u = self.inputs.at(self.t);

@@ -26,8 +26,12 @@ OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 
 
 def fmu_path() -> pathlib.Path:
-    """The FMU under test (HYDRAULIC_ACTUATOR_FMU overrides the default location)."""
-    p = pathlib.Path(os.environ.get("HYDRAULIC_ACTUATOR_FMU", DEFAULT_FMU))
+    """The FMU under test: HA_FMU (relative to the repository if not absolute), as for every other
+    test and script, else target/fmu/HydraulicActuator.fmu."""
+    env = os.environ.get("HA_FMU")
+    p = pathlib.Path(env) if env else DEFAULT_FMU
+    if not p.is_absolute():
+        p = REPO / p
     if not p.is_file():
         pytest.fail(f"{p} not found: build the FMU first with `cargo xtask fmu`", pytrace=False)
     return p

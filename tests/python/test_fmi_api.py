@@ -562,10 +562,28 @@ def test_event_messages(slave):
     slave.set(p_s=6.9e4)  # breaks away at once
     ev = slave.messages("logEvents")
     assert len(ev) == 1 and "mode 0 -> 1" in ev[0][4] and "t = 0 s" in ev[0][4], ev
+    run(slave, 10, h=5e-3)     # slide for 50 ms, then take the supply away: it slows and sticks
     slave.set(p_s=0.0)
     run(slave, 200, h=5e-3)
     texts = [m[4] for m in slave.messages("logEvents")]
     assert any("velocity zero crossing" in t and "mode 1 -> 0" in t for t in texts), texts
+
+
+def test_same_instant_input_changes_redecide_the_mode(slave):
+    """A breakaway decided at t and taken back at the same t (nothing has moved yet) leaves the
+    piston stuck, as if it never happened; the mode follows the inputs that are set."""
+    slave.init()
+    mode = slave.fmu.vr["mode"]
+    slave.set(p_s=6.9e4)
+    assert slave.s.getInteger([mode]) == [1]
+    slave.set(p_s=0.0)
+    assert slave.s.getInteger([mode]) == [0]
+    rows = run(slave, 50, h=2e-3)
+    assert all(list(r[:3]) == [0.0, 0.0, 0.0] for r in rows), rows[:3]      # x, v, a
+    texts = [m[4] for m in slave.messages("logEvents")]
+    assert [t.split(": ", 1)[1].split(",")[0] for t in texts] == [
+        "mode re-decided after an input or parameter change: mode 0 -> 1",
+        "mode re-decided after an input or parameter change: mode 1 -> 0"], texts
 
 
 def test_log_all_and_category_switches(slave):
