@@ -830,6 +830,21 @@ impl Actuator {
                 }
                 break;
             } else {
+                // The master's solver stops where a breakaway indicator has reached zero
+                // (|F_net| = limit up to its root-finding accuracy, often exactly): that located
+                // zero is the breakaway, as CS applies the kind of the event it located. Deciding
+                // it again with the strict rule of decide_from_rest would keep the piston stuck
+                // while the indicator, now past zero, never crosses again.
+                let fnet = self.net_force_at_rest();
+                if g[1] <= 0.0 && fnet > 0.0 {
+                    self.handle(EventKind::BreakawayForward);
+                    continue;
+                }
+                if g[2] <= 0.0 && fnet < 0.0 {
+                    self.handle(EventKind::BreakawayBackward);
+                    continue;
+                }
+                // Otherwise (inputs or parameters changed): decide from rest.
                 let mode = self.disc.mode;
                 self.settle();
                 if self.disc.mode == mode {
@@ -841,12 +856,19 @@ impl Actuator {
         self.st != before
     }
 
-    /// Whether a piston at rest (v = 0) in a sliding mode is where decide_from_rest puts it.
-    fn released_at_rest(&self) -> bool {
+    /// F_net with the piston at rest at the current position, pressures and inputs.
+    fn net_force_at_rest(&self) -> f64 {
         let u = self.inputs.at(self.t);
         let rest = State { v: 0.0, ..self.st };
-        let fnet = f_net(&self.p, rest.x, dp_of(&self.p, &rest, &u), &u);
-        decide_from_rest(&self.p, 0, fnet).mode == self.disc.mode
+        f_net(&self.p, rest.x, dp_of(&self.p, &rest, &u), &u)
+    }
+
+    /// Whether a piston at rest (v = 0) in a sliding mode has been released in that mode: the net
+    /// force pushes that way and reaches the static limit (a breakaway located at the limit
+    /// itself counts, see `me_event_update`).
+    fn released_at_rest(&self) -> bool {
+        let push = self.disc.mode as f64 * self.net_force_at_rest();
+        push > 0.0 && push >= self.p.static_limit
     }
 
     /// Directional derivative of (ME state derivatives, real outputs) along a seed over
