@@ -11,6 +11,7 @@ the real inputs were set during initialization (CS reported the wrong mode at t 
 from __future__ import annotations
 
 import math
+import os
 import random
 
 import numpy as np
@@ -18,7 +19,8 @@ import pytest
 
 from fmi_helpers import fmu_path
 
-CASES = 30
+# RANDOM_SEED / RANDOM_CASES choose another set, for a wider scan by hand (the README's numbers).
+CASES = int(os.environ.get("RANDOM_CASES", 30))
 SIGNALS = ("x", "v", "p1", "p2", "F_T")
 REL = 1e-6          # issue: ME and CS agree within 1e-6 relative
 
@@ -48,7 +50,7 @@ def random_case(rng: random.Random) -> dict:
 
 
 def cases():
-    rng = random.Random(20261213)
+    rng = random.Random(int(os.environ.get("RANDOM_SEED", 20261213)))
     return [random_case(rng) for _ in range(CASES)]
 
 
