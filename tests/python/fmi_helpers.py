@@ -5,6 +5,7 @@ import os
 import pathlib
 import shutil
 import tempfile
+import threading
 from ctypes import byref, c_void_p, cast
 
 import pytest
@@ -75,6 +76,7 @@ class Fmu:
 
 
 _env_counter = [1000]
+_LOAD_LOCK = threading.Lock()
 
 
 class Slave:
@@ -83,14 +85,19 @@ class Slave:
     def __init__(self, fmu: Fmu, name="inst", logging=True, guid=None):
         self.fmu = fmu
         self.name = name
-        _env_counter[0] += 1
-        self.env = _env_counter[0]
-        self.s = FMU2Slave(
-            guid=guid or fmu.md.guid,
-            unzipDirectory=fmu.dir,
-            modelIdentifier=fmu.md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
+        # fmpy's loader is not thread-safe: it changes the process's working directory to the
+        # binaries folder and back around dlopen, so two threads constructing at once can leave
+        # the process in an extracted folder that is deleted later (every os.getcwd() after that
+        # fails). The FMU's own calls run concurrently; only the loading is serialized.
+        with _LOAD_LOCK:
+            _env_counter[0] += 1
+            self.env = _env_counter[0]
+            self.s = FMU2Slave(
+                guid=guid or fmu.md.guid,
+                unzipDirectory=fmu.dir,
+                modelIdentifier=fmu.md.coSimulation.modelIdentifier,
+                instanceName=name,
+            )
         self.callbacks = fmi2CallbackFunctions()
         self.callbacks.logger = _LOGGER
         self.callbacks.allocateMemory = _ALLOC

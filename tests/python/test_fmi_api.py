@@ -4,6 +4,7 @@ low-level FMU2Slave: state machine, values, FMU states, derivatives, logging.
 Build the FMU with `cargo xtask fmu` (HYDRAULIC_ACTUATOR_FMU=path overrides its location)."""
 
 import math
+import os
 import struct
 import threading
 
@@ -535,6 +536,10 @@ def test_two_instances_at_once_are_independent(fmu):
 
 
 def test_instances_in_threads(fmu):
+    """Four instances simulated in four threads at once; the helper serializes only fmpy's
+    loading, which changes the working directory (unserialized, about 1 run in 13 left the
+    process in an extracted folder, deleted later: every later test failed on os.getcwd())."""
+    cwd = os.getcwd()
     results = {}
 
     def work(k):
@@ -548,6 +553,7 @@ def test_instances_in_threads(fmu):
         t.start()
     for t in threads:
         t.join()
+    assert os.getcwd() == cwd
     s = Slave(fmu, name="T-ref", logging=False)
     s.init(p_s=6e4)
     assert bits(run(s, 100)) == bits(results[2])
