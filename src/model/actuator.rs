@@ -501,13 +501,17 @@ impl Actuator {
         if self.st.v != 0.0 || self.zeno_hold {
             return;
         }
-        let u = self.inputs.at(self.t);
-        let rest = State { v: 0.0, ..self.st };
-        let fnet = f_net(&self.p, rest.x, dp_of(&self.p, &rest, &u), &u);
-        let nd = decide_from_rest(&self.p, self.disc.stop, fnet);
+        let nd = decide_from_rest(&self.p, self.disc.stop, self.net_force_at_rest());
         if nd != self.disc {
             self.record(EventCause::InputChange, nd);
         }
+    }
+
+    /// F_net with the piston at rest at the current position, pressures and inputs.
+    fn net_force_at_rest(&self) -> f64 {
+        let u = self.inputs.at(self.t);
+        let rest = State { v: 0.0, ..self.st };
+        f_net(&self.p, rest.x, dp_of(&self.p, &rest, &u), &u)
     }
 
     fn record(&mut self, cause: EventCause, nd: Discrete) {
@@ -632,19 +636,16 @@ impl Actuator {
     /// Apply the transition of a located event at the current time and state.
     fn handle(&mut self, kind: EventKind) {
         let p = self.p;
-        let u = self.inputs.at(self.t);
         let nd = match kind {
             EventKind::VelocityZero => {
                 self.st.v = 0.0;
-                let fnet = f_net(&p, self.st.x, dp_of(&p, &self.st, &u), &u);
-                decide_from_rest(&p, 0, fnet)
+                decide_from_rest(&p, 0, self.net_force_at_rest())
             }
             EventKind::EndStop => {
                 let s = self.disc.mode;
                 self.st.x = s as f64 * 0.5 * p.stroke;
                 self.st.v = 0.0;
-                let fnet = f_net(&p, self.st.x, dp_of(&p, &self.st, &u), &u);
-                decide_from_rest(&p, s, fnet)
+                decide_from_rest(&p, s, self.net_force_at_rest())
             }
             EventKind::BreakawayForward => Discrete { mode: 1, stop: 0 },
             EventKind::BreakawayBackward => Discrete { mode: -1, stop: 0 },
@@ -854,13 +855,6 @@ impl Actuator {
         }
         self.zeno_hold = false;
         self.st != before
-    }
-
-    /// F_net with the piston at rest at the current position, pressures and inputs.
-    fn net_force_at_rest(&self) -> f64 {
-        let u = self.inputs.at(self.t);
-        let rest = State { v: 0.0, ..self.st };
-        f_net(&self.p, rest.x, dp_of(&self.p, &rest, &u), &u)
     }
 
     /// Whether a piston at rest (v = 0) in a sliding mode has been released in that mode: the net
