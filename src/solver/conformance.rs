@@ -4,46 +4,13 @@
 //! method (orders, stiffness, the phi functions, a singular iteration matrix) is tested in its
 //! own file.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 
-use super::{Dopri5, Exprb32, Integrator, OdeSystem, Rodas4, StepError, Tolerances};
-
-/// Nonlinear oscillator y1' = r2 y2, y2' = -r2 y1 with r2 = y1^2 + y2^2; y(0) = (0, 1):
-/// y = (sin t, cos t), |y'| = 1.
-struct NonLin;
-impl OdeSystem<2> for NonLin {
-    fn rhs(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
-        let r2 = y[0] * y[0] + y[1] * y[1];
-        SVector::<f64, 2>::new(r2 * y[1], -r2 * y[0])
-    }
-    fn jacobian(&self, _t: f64, y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
-        let (a, b) = (y[0], y[1]);
-        let r2 = a * a + b * b;
-        (SMatrix::<f64, 2, 2>::new(2.0 * a * b, r2 + 2.0 * b * b, -r2 - 2.0 * a * a, -2.0 * a * b), SVector::zeros())
-    }
-}
-
-fn exact(t: f64) -> SVector<f64, 2> {
-    SVector::<f64, 2>::new(t.sin(), t.cos())
-}
+use super::test_systems::{nonlin_exact, tol, NanRhs, NonLin};
+use super::{Dopri5, Exprb32, Integrator, Rodas4, StepError, Tolerances};
 
 fn y0() -> SVector<f64, 2> {
-    exact(0.0)
-}
-
-/// y' = -y up to t = 0.5, NaN after.
-struct NanRhs;
-impl OdeSystem<2> for NanRhs {
-    fn rhs(&self, t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
-        if t > 0.5 { SVector::<f64, 2>::new(f64::NAN, 0.0) } else { -y }
-    }
-    fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
-        (-SMatrix::<f64, 2, 2>::identity(), SVector::zeros())
-    }
-}
-
-fn tol(rtol: f64, atol: f64) -> Tolerances<2> {
-    Tolerances { rtol, atol: SVector::repeat(atol) }
+    nonlin_exact(0.0)
 }
 
 /// Each test runs on the three integrators, built fresh by `make` for given tolerances; `limits`
@@ -103,7 +70,7 @@ fn clipping_lands_exactly<I: Subject>() {
         // Clipping does not shrink the proposal.
         assert!(d.step_hint() >= h_before * 0.999, "{}: {} < {}", I::NAME, d.step_hint(), h_before);
     }
-    assert!((d.y() - exact(d.t())).amax() < 1e-7, "{}: {}", I::NAME, (d.y() - exact(d.t())).amax());
+    assert!((d.y() - nonlin_exact(d.t())).amax() < 1e-7, "{}: {}", I::NAME, (d.y() - nonlin_exact(d.t())).amax());
     // A target at or before the current time is no step.
     let (t, y, n) = (d.t(), *d.y(), d.stats().accepted);
     d.step(&NonLin, t).unwrap();
@@ -127,7 +94,7 @@ fn dense_exact_at_ends<I: Subject>() {
         // Inside: within the method's accuracy where it claims it, within the chord otherwise.
         let tm = 0.5 * (d.t_prev() + d.t());
         let bound = if d.dense_is_accurate() { 1e-5 } else { h * h + 1e-5 };
-        assert!((d.dense(tm) - exact(tm)).amax() < bound, "{}: {}", I::NAME, (d.dense(tm) - exact(tm)).amax());
+        assert!((d.dense(tm) - nonlin_exact(tm)).amax() < bound, "{}: {}", I::NAME, (d.dense(tm) - nonlin_exact(tm)).amax());
     }
 }
 

@@ -17,6 +17,8 @@ use nalgebra::{SMatrix, SVector};
 mod step_core;
 #[cfg(test)]
 mod conformance;
+#[cfg(test)]
+mod test_systems;
 pub mod dopri5;
 pub mod exprb;
 pub mod rodas4;

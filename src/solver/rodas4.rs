@@ -229,33 +229,8 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::solver::test_systems::{tol, NonAuto, NonLin, Rot};
     use crate::solver::Dopri5;
-
-    /// Nonlinear oscillator y1' = r2 y2, y2' = -r2 y1, r2 = y1^2 + y2^2; y(0) = (0, 1):
-    /// y = (sin t, cos t).
-    struct NonLin;
-    impl OdeSystem<2> for NonLin {
-        fn rhs(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
-            let r2 = y[0] * y[0] + y[1] * y[1];
-            SVector::<f64, 2>::new(r2 * y[1], -r2 * y[0])
-        }
-        fn jacobian(&self, _t: f64, y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
-            let (a, b) = (y[0], y[1]);
-            let r2 = a * a + b * b;
-            (SMatrix::<f64, 2, 2>::new(2.0 * a * b, r2 + 2.0 * b * b, -r2 - 2.0 * a * a, -2.0 * a * b), SVector::zeros())
-        }
-    }
-
-    /// Damped rotation y' = A y, A = [[-0.1, 1], [-1, -0.1]], y(0) = (1, 0).
-    struct Rot;
-    impl OdeSystem<2> for Rot {
-        fn rhs(&self, _t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
-            SVector::<f64, 2>::new(-0.1 * y[0] + y[1], -y[0] - 0.1 * y[1])
-        }
-        fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
-            (SMatrix::<f64, 2, 2>::new(-0.1, 1.0, -1.0, -0.1), SVector::zeros())
-        }
-    }
 
     /// y' = -y^2, y(0) = 1: y = 1/(1+t).
     struct Riccati;
@@ -265,17 +240,6 @@ mod tests {
         }
         fn jacobian(&self, _t: f64, y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
             (SMatrix::<f64, 1, 1>::new(-2.0 * y[0]), SVector::zeros())
-        }
-    }
-
-    /// y' = cos(t) y, y(0) = 1: y = exp(sin t). Non-autonomous: exercises df/dt.
-    struct NonAuto;
-    impl OdeSystem<1> for NonAuto {
-        fn rhs(&self, t: f64, y: &SVector<f64, 1>) -> SVector<f64, 1> {
-            SVector::<f64, 1>::new(t.cos() * y[0])
-        }
-        fn jacobian(&self, t: f64, y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
-            (SMatrix::<f64, 1, 1>::new(t.cos()), SVector::<f64, 1>::new(-t.sin() * y[0]))
         }
     }
 
@@ -318,10 +282,6 @@ mod tests {
         fn jacobian(&self, _t: f64, _y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
             (SMatrix::<f64, 1, 1>::new(1.0 / (0.1 * GAMMA)), SVector::zeros())
         }
-    }
-
-    fn tol<const N: usize>(rtol: f64, atol: f64) -> Tolerances<N> {
-        Tolerances { rtol, atol: SVector::repeat(atol) }
     }
 
     fn fixed_run<const N: usize, S: OdeSystem<N>>(
