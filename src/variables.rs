@@ -332,6 +332,32 @@ const fn with_unit(mut v: Var, unit: Option<&'static str>, display: Option<&'sta
     v
 }
 
+/// A Real variable: what every Real constructor below shares.
+#[allow(clippy::too_many_arguments)]
+const fn real(
+    name: &'static str,
+    vr: u32,
+    causality: Causality,
+    variability: Variability,
+    initial: Option<Initial>,
+    unit: Option<&'static str>,
+    display: Option<&'static str>,
+    description: &'static str,
+) -> Var {
+    let mut v = with_unit(base(name, vr, VarType::Real, causality, variability), unit, display);
+    v.initial = initial;
+    v.description = description;
+    v
+}
+
+const fn parameter_variability(tunable: bool) -> Variability {
+    if tunable {
+        Variability::Tunable
+    } else {
+        Variability::Fixed
+    }
+}
+
 const fn input(
     name: &'static str,
     vr: u32,
@@ -339,19 +365,8 @@ const fn input(
     display: Option<&'static str>,
     description: &'static str,
 ) -> Var {
-    let mut v = with_unit(
-        base(
-            name,
-            vr,
-            VarType::Real,
-            Causality::Input,
-            Variability::Continuous,
-        ),
-        Some(unit),
-        display,
-    );
+    let mut v = real(name, vr, Causality::Input, Variability::Continuous, None, Some(unit), display, description);
     v.start = Some(0.0);
-    v.description = description;
     v
 }
 
@@ -362,20 +377,7 @@ const fn output(
     display: Option<&'static str>,
     description: &'static str,
 ) -> Var {
-    let mut v = with_unit(
-        base(
-            name,
-            vr,
-            VarType::Real,
-            Causality::Output,
-            Variability::Continuous,
-        ),
-        Some(unit),
-        display,
-    );
-    v.initial = Some(Initial::Calculated);
-    v.description = description;
-    v
+    real(name, vr, Causality::Output, Variability::Continuous, Some(Initial::Calculated), Some(unit), display, description)
 }
 
 const fn param(
@@ -387,19 +389,9 @@ const fn param(
     display: Option<&'static str>,
     description: &'static str,
 ) -> Var {
-    let var = if tunable {
-        Variability::Tunable
-    } else {
-        Variability::Fixed
-    };
-    let mut v = with_unit(
-        base(name, vr, VarType::Real, Causality::Parameter, var),
-        unit,
-        display,
-    );
-    v.initial = Some(Initial::Exact);
+    let variability = parameter_variability(tunable);
+    let mut v = real(name, vr, Causality::Parameter, variability, Some(Initial::Exact), unit, display, description);
     v.start = Some(start);
-    v.description = description;
     v
 }
 
@@ -425,19 +417,8 @@ const fn calc(
     display: Option<&'static str>,
     description: &'static str,
 ) -> Var {
-    let var = if tunable {
-        Variability::Tunable
-    } else {
-        Variability::Fixed
-    };
-    let mut v = with_unit(
-        base(name, vr, VarType::Real, Causality::CalculatedParameter, var),
-        unit,
-        display,
-    );
-    v.initial = Some(Initial::Calculated);
-    v.description = description;
-    v
+    let variability = parameter_variability(tunable);
+    real(name, vr, Causality::CalculatedParameter, variability, Some(Initial::Calculated), unit, display, description)
 }
 
 /// A continuous local variable (a state or a state derivative); its initial value is calculated.
@@ -449,14 +430,8 @@ const fn local(
     derivative: Option<&'static str>,
     description: &'static str,
 ) -> Var {
-    let mut v = with_unit(
-        base(name, vr, VarType::Real, Causality::Local, Variability::Continuous),
-        Some(unit),
-        display,
-    );
-    v.initial = Some(Initial::Calculated);
+    let mut v = real(name, vr, Causality::Local, Variability::Continuous, Some(Initial::Calculated), Some(unit), display, description);
     v.derivative = derivative;
-    v.description = description;
     v
 }
 
