@@ -387,29 +387,34 @@ fn write_all(w: &mut Writer<Vec<u8>>, guid: &str) -> io::Result<()> {
         .with_attribute(("variableNamingConvention", "flat"))
         .with_attribute(("numberOfEventIndicators", n_ei.as_str()))
         .write_inner_content(|w| {
-            w.create_element("ModelExchange")
-                .with_attribute(("modelIdentifier", MODEL_IDENTIFIER))
-                .with_attribute(("needsExecutionTool", "false"))
-                .with_attribute(("completedIntegratorStepNotNeeded", "true"))
-                .with_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"))
-                .with_attribute(("canNotUseMemoryManagementFunctions", "true"))
-                .with_attribute(("canGetAndSetFMUstate", "true"))
-                .with_attribute(("canSerializeFMUstate", "true"))
-                .with_attribute(("providesDirectionalDerivative", "true"))
-                .write_empty()?;
-            w.create_element("CoSimulation")
-                .with_attribute(("modelIdentifier", MODEL_IDENTIFIER))
-                .with_attribute(("needsExecutionTool", "false"))
-                .with_attribute(("canHandleVariableCommunicationStepSize", "true"))
-                .with_attribute(("canInterpolateInputs", "true"))
-                .with_attribute(("maxOutputDerivativeOrder", "1"))
-                .with_attribute(("canRunAsynchronuously", "false"))
-                .with_attribute(("canBeInstantiatedOnlyOncePerProcess", "false"))
-                .with_attribute(("canNotUseMemoryManagementFunctions", "true"))
-                .with_attribute(("canGetAndSetFMUstate", "true"))
-                .with_attribute(("canSerializeFMUstate", "true"))
-                .with_attribute(("providesDirectionalDerivative", "true"))
-                .write_empty()?;
+            // Each interface's own flags, then the capabilities both interfaces share.
+            const SHARED: [(&str, &str); 5] = [
+                ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                ("canNotUseMemoryManagementFunctions", "true"),
+                ("canGetAndSetFMUstate", "true"),
+                ("canSerializeFMUstate", "true"),
+                ("providesDirectionalDerivative", "true"),
+            ];
+            let interfaces: [(&str, &[(&str, &str)]); 2] = [
+                ("ModelExchange", &[("completedIntegratorStepNotNeeded", "true")]),
+                (
+                    "CoSimulation",
+                    &[
+                        ("canHandleVariableCommunicationStepSize", "true"),
+                        ("canInterpolateInputs", "true"),
+                        ("maxOutputDerivativeOrder", "1"),
+                        ("canRunAsynchronuously", "false"),
+                    ],
+                ),
+            ];
+            for (element, own) in interfaces {
+                w.create_element(element)
+                    .with_attribute(("modelIdentifier", MODEL_IDENTIFIER))
+                    .with_attribute(("needsExecutionTool", "false"))
+                    .with_attributes(own.iter().copied())
+                    .with_attributes(SHARED)
+                    .write_empty()?;
+            }
 
             w.create_element("UnitDefinitions").write_inner_content(|w| {
                 for u in UNITS {
