@@ -644,12 +644,9 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> FmiResult<Status> {
         let mut m = Actuator::new(self.s.params)?;
-        // Valid parameters that the model itself flags (fmi2Warning, logStatusWarning).
+        // Valid parameters that the model itself flags.
         let status = match m.divergence_warning() {
-            Some(w) => {
-                self.log.log(sys::fmi2Status_fmi2Warning, LogCat::StatusWarning, &format!("fmi2ExitInitializationMode: {w}"));
-                Status::Warning
-            }
+            Some(w) => self.warn(&format!("fmi2ExitInitializationMode: {w}")),
             None => Status::Ok,
         };
         if self.is_me() {
@@ -865,11 +862,10 @@ impl Instance {
         self.s.params = params;
         self.s.u = u;
         self.flush_events();
-        if let Some(w) = warning {
-            self.log.log(sys::fmi2Status_fmi2Warning, LogCat::StatusWarning, &format!("tuned parameters: {w}"));
-            return Ok(Status::Warning);
-        }
-        Ok(Status::Ok)
+        Ok(match warning {
+            Some(w) => self.warn(&format!("tuned parameters: {w}")),
+            None => Status::Ok,
+        })
     }
 
     pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> FmiResult<Status> {
@@ -993,8 +989,12 @@ impl Instance {
         Ok(Status::Ok)
     }
 
-    /// fmi2NewDiscreteStates: apply the due transitions; returns valuesOfContinuousStatesChanged.
-    /// The update iterates to a fixed point itself, so newDiscreteStatesNeeded is always false.
+    /// Log a warning (logStatusWarning) and return the status that goes with it.
+    fn warn(&mut self, message: &str) -> Status {
+        self.log.log(sys::fmi2Status_fmi2Warning, LogCat::StatusWarning, message);
+        Status::Warning
+    }
+
     /// Warn (logStatusWarning, fmi2Warning) when a chamber pressure is below absolute vacuum:
     /// cavitation is not modelled. Allocates only when it warns.
     pub fn vacuum_check(&mut self, func: &str) -> Status {
@@ -1009,18 +1009,15 @@ impl Instance {
             .map(|(n, p)| format!("{n} = {p} Pa"))
             .collect();
         let t = self.s.start_time + m.time();
-        self.log.log(
-            sys::fmi2Status_fmi2Warning,
-            LogCat::StatusWarning,
-            &format!(
-                "{func}: at t = {t} s chamber pressure {} is below absolute vacuum ({VACUUM_GAUGE} Pa gauge); \
-                 cavitation is not modelled",
-                low.join(" and ")
-            ),
-        );
-        Status::Warning
+        self.warn(&format!(
+            "{func}: at t = {t} s chamber pressure {} is below absolute vacuum ({VACUUM_GAUGE} Pa gauge); \
+             cavitation is not modelled",
+            low.join(" and ")
+        ))
     }
 
+    /// fmi2NewDiscreteStates: apply the due transitions; returns valuesOfContinuousStatesChanged.
+    /// The update iterates to a fixed point itself, so newDiscreteStatesNeeded is always false.
     pub fn new_discrete_states(&mut self) -> FmiResult<bool> {
         let changed = self.me_model().me_event_update();
         self.flush_events();
