@@ -1,7 +1,6 @@
 """Helpers for tests/python/test_fmi_api.py: locate the FMU, drive it through fmpy's low-level
 FMU2Slave and capture the messages of its logger callback."""
 
-import os
 import pathlib
 import shutil
 import tempfile
@@ -20,22 +19,18 @@ from fmpy.fmi2 import (
 )
 from fmpy import calloc, free
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
-DEFAULT_FMU = REPO / "target" / "fmu" / "HydraulicActuator.fmu"
+import fmu_traces as ft
 
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 
 
 def fmu_path() -> pathlib.Path:
-    """The FMU under test: HA_FMU (relative to the repository if not absolute), as for every other
-    test and script, else target/fmu/HydraulicActuator.fmu."""
-    env = os.environ.get("HA_FMU")
-    p = pathlib.Path(env) if env else DEFAULT_FMU
-    if not p.is_absolute():
-        p = REPO / p
-    if not p.is_file():
-        pytest.fail(f"{p} not found: build the FMU first with `cargo xtask fmu`", pytrace=False)
-    return p
+    """The FMU under test, found as by every other test (fmu_traces: HA_FMU, else
+    target/fmu/HydraulicActuator.fmu); a missing FMU fails the test, it is not skipped."""
+    try:
+        return ft.require_fmu()
+    except ft.FmuMissing as exc:
+        pytest.fail(str(exc), pytrace=False)
 
 
 # One process-wide record: fmpy's logger proxy (which formats the variadic "%s" message) keeps a
@@ -79,8 +74,12 @@ _env_counter = [1000]
 _LOAD_LOCK = threading.Lock()
 
 
-class Slave:
-    """One instance with a capturing logger. Calls that fail raise FMICallException (fmpy)."""
+class Instance:
+    """One instance through fmpy (``fmpy_class``: FMU2Slave or FMU2Model) with a capturing
+    logger; its componentEnvironment is a fresh number (``env``). Calls that fail raise
+    FMICallException (fmpy); ``status_of`` turns that into the status code."""
+
+    fmpy_class = None
 
     def __init__(self, fmu: Fmu, name="inst", logging=True, guid=None):
         self.fmu = fmu
@@ -92,7 +91,7 @@ class Slave:
         with _LOAD_LOCK:
             _env_counter[0] += 1
             self.env = _env_counter[0]
-            self.s = FMU2Slave(
+            self.s = self.fmpy_class(
                 guid=guid or fmu.md.guid,
                 unzipDirectory=fmu.dir,
                 modelIdentifier=fmu.md.coSimulation.modelIdentifier,
@@ -107,12 +106,39 @@ class Slave:
 
         addLoggerProxy(byref(self.callbacks))
         self.s.instantiate(callbacks=self.callbacks, loggingOn=logging)
-        self.t = 0.0
 
-    # ---- conveniences
     def vrs(self, names):
         return [self.fmu.vr[n] for n in names]
 
+    def status_of(self, call, *args):
+        """Run a call and return its status code (0 if fmpy did not raise)."""
+        try:
+            call(*args)
+            return OK
+        except FMICallException as e:
+            return e.status
+
+    def messages(self, category=None):
+        return [m for m in MESSAGES if m[1] == self.name and (category is None or m[3] == category)]
+
+    def last_error(self):
+        errs = self.messages("logStatusError")
+        return errs[-1][4] if errs else ""
+
+    def free(self):
+        self.s.freeInstance()
+
+
+class Slave(Instance):
+    """A Co-Simulation instance, with its current time ``t`` for ``step``."""
+
+    fmpy_class = FMU2Slave
+
+    def __init__(self, fmu: Fmu, name="inst", logging=True, guid=None):
+        super().__init__(fmu, name, logging, guid)
+        self.t = 0.0
+
+    # ---- conveniences
     def init(self, start=0.0, stop=None, **params):
         self.s.setupExperiment(startTime=start, stopTime=stop)
         self.s.enterInitializationMode()
@@ -142,20 +168,3 @@ class Slave:
         self.t += h
         return status
 
-    def status_of(self, call, *args):
-        """Run a call and return its status code (0 if fmpy did not raise)."""
-        try:
-            call(*args)
-            return OK
-        except FMICallException as e:
-            return e.status
-
-    def messages(self, category=None):
-        return [m for m in MESSAGES if m[1] == self.name and (category is None or m[3] == category)]
-
-    def last_error(self):
-        errs = self.messages("logStatusError")
-        return errs[-1][4] if errs else ""
-
-    def free(self):
-        self.s.freeInstance()

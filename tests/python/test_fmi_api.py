@@ -13,16 +13,9 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2PendingStatus, fmi2Terminated
 from fmpy.validation import validate_fmu
 
-from fmi_helpers import DISCARD, ERROR, MESSAGES, OK, WARNING, Fmu, Slave, fmu_path
+from fmi_helpers import DISCARD, ERROR, MESSAGES, OK, WARNING, Slave
 
 OUTPUTS = ["x", "v", "a", "p1", "p2", "q1", "q2", "q_L", "F_T", "F_e", "F_s", "F_p"]
-
-
-@pytest.fixture(scope="module")
-def fmu():
-    f = Fmu(fmu_path())
-    yield f
-    f.cleanup()
 
 
 @pytest.fixture

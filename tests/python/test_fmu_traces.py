@@ -7,21 +7,15 @@ from __future__ import annotations
 import pytest
 
 import fmu_traces as ft
+from fmi_helpers import fmu_path
 from reference import scenarios
 
 NAMES = [s.name for s in scenarios.SCENARIOS]
 
 
-def _fmu_or_fail():
-    try:
-        return ft.require_fmu()
-    except ft.FmuMissing as exc:
-        pytest.fail(str(exc), pytrace=False)
-
-
 def test_fmu_interface():
     from fmpy import read_model_description
-    md = read_model_description(str(_fmu_or_fail()))
+    md = read_model_description(str(fmu_path()))
     assert md.fmiVersion == "2.0" and md.coSimulation is not None
     var = {v.name: v for v in md.modelVariables}
     problems = []
@@ -52,7 +46,7 @@ def test_fmu_interface():
 @pytest.mark.parametrize("name", NAMES)
 def test_fmu_trace(name):
     """x, v, p1, p2, F_T, mode within 1e-6 * max|ref| (+ tiny absolute) at every point."""
-    fmu = _fmu_or_fail()
+    fmu = fmu_path()
     res = ft.run_fmu(name, str(fmu))
     errors = ft.compare(res, ft.load_trace(name), ft.PRIMARY)
     assert not errors, f"{name}:\n  " + "\n  ".join(errors)
@@ -61,7 +55,7 @@ def test_fmu_trace(name):
 @pytest.mark.parametrize("name", NAMES)
 def test_fmu_trace_other_outputs(name):
     """The remaining outputs (a, flows, friction split) and the recorded inputs."""
-    fmu = _fmu_or_fail()
+    fmu = fmu_path()
     res = ft.run_fmu(name, str(fmu))
     errors = ft.compare(res, ft.load_trace(name), ft.SECONDARY)
     assert not errors, f"{name}:\n  " + "\n  ".join(errors)

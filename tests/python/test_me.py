@@ -16,7 +16,7 @@ from fmpy.validation import validate_fmu
 
 import fmu_traces as ft
 import me_sim
-from fmi_helpers import ERROR, OK, Fmu, _ALLOC, _FREE, _LOGGER, MESSAGES, fmi2CallbackFunctions, fmu_path
+from fmi_helpers import ERROR, Instance, fmu_path
 from reference import scenarios
 
 NAMES = [s.name for s in scenarios.SCENARIOS]
@@ -26,42 +26,21 @@ INPUTS = ["p_s", "p_o", "F_ext"]
 REAL_OUTPUTS = ["x", "v", "a", "p1", "p2", "q1", "q2", "q_L", "F_T", "F_e", "F_s", "F_p"]
 
 
-@pytest.fixture(scope="module")
-def fmu():
-    f = Fmu(fmu_path())
-    yield f
-    f.cleanup()
-
-
-class Model:
+class Model(Instance):
     """One Model Exchange instance through fmpy's FMU2Model, with vector helpers."""
 
-    def __init__(self, fmu: Fmu, name="me"):
-        from ctypes import byref, c_void_p, cast
-        from fmpy.logging import addLoggerProxy
-
-        self.fmu, self.name = fmu, name
-        self.m = FMU2Model(guid=fmu.md.guid, unzipDirectory=fmu.dir,
-                           modelIdentifier=fmu.md.modelExchange.modelIdentifier, instanceName=name)
-        self.cb = fmi2CallbackFunctions()
-        self.cb.logger, self.cb.allocateMemory, self.cb.freeMemory = _LOGGER, _ALLOC, _FREE
-        self.cb.componentEnvironment = cast(4242, c_void_p)
-        addLoggerProxy(byref(self.cb))
-        self.m.instantiate(callbacks=self.cb, loggingOn=True)
-
-    def vr(self, names):
-        return [self.fmu.vr[n] for n in names]
+    fmpy_class = FMU2Model
 
     def init(self, bools=None, **reals):
-        self.m.setupExperiment(startTime=0.0)
-        self.m.enterInitializationMode()
+        self.s.setupExperiment(startTime=0.0)
+        self.s.enterInitializationMode()
         for k, v in (bools or {}).items():
-            self.m.setBoolean([self.fmu.vr[k]], [v])
+            self.s.setBoolean([self.fmu.vr[k]], [v])
         for k, v in reals.items():
-            self.m.setReal([self.fmu.vr[k]], [v])
-        self.m.exitInitializationMode()
-        info = self.m.newDiscreteStates()
-        self.m.enterContinuousTimeMode()
+            self.s.setReal([self.fmu.vr[k]], [v])
+        self.s.exitInitializationMode()
+        info = self.s.newDiscreteStates()
+        self.s.enterContinuousTimeMode()
         return info
 
     def vec(self, getter, n=4):
@@ -70,31 +49,18 @@ class Model:
         return np.array(a[:])
 
     def states(self):
-        return self.vec(self.m.getContinuousStates)
+        return self.vec(self.s.getContinuousStates)
 
     def ders(self):
-        return self.vec(self.m.getDerivatives)
+        return self.vec(self.s.getDerivatives)
 
     def set_states(self, x):
         a = (ctypes.c_double * len(x))(*x)
-        self.m.setContinuousStates(a, len(x))
+        self.s.setContinuousStates(a, len(x))
 
     def mode(self):
-        return self.m.getInteger([self.fmu.vr["mode"]])[0]
+        return self.s.getInteger([self.fmu.vr["mode"]])[0]
 
-    def last_error(self):
-        errs = [m for m in MESSAGES if m[1] == self.name and m[3] == "logStatusError"]
-        return errs[-1][4] if errs else ""
-
-    def status(self, call, *args):
-        try:
-            call(*args)
-            return OK
-        except FMICallException as e:
-            return e.status
-
-    def free(self):
-        self.m.freeInstance()
 
 
 # ---- the model description -------------------------------------------------------------------
@@ -129,41 +95,41 @@ def test_illegal_calls_sizes_and_nan(fmu):
     m = Model(fmu, "me_illegal")
     x = (ctypes.c_double * 4)()
     # before initialization
-    assert m.status(m.m.getDerivatives, x, 4) == ERROR
+    assert m.status_of(m.s.getDerivatives, x, 4) == ERROR
     assert "fmi2GetDerivatives is not allowed in state instantiated (FMI 2.0 Model Exchange" in m.last_error()
-    m.m.reset()
+    m.s.reset()
     m.init(p_s=6.9e4)
     # Co-Simulation functions are refused
-    st = m.m.fmi2DoStep if hasattr(m.m, "fmi2DoStep") else None
+    st = m.s.fmi2DoStep if hasattr(m.s, "fmi2DoStep") else None
     if st is None:
-        lib = m.m.dll
+        lib = m.s.dll
         lib.fmi2DoStep.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
-        assert lib.fmi2DoStep(m.m.component, 0.0, 1e-3, 1) == ERROR
+        assert lib.fmi2DoStep(m.s.component, 0.0, 1e-3, 1) == ERROR
     assert "is a Co-Simulation function" in m.last_error()
     m.free()
 
     m = Model(fmu, "me_sizes")
     m.init(p_s=6.9e4)
-    assert m.status(m.m.getContinuousStates, x, 2) == ERROR
+    assert m.status_of(m.s.getContinuousStates, x, 2) == ERROR
     assert "nx = 2, but this FMU has 4" in m.last_error()
     m.free()
 
     m = Model(fmu, "me_nan")
     m.init(p_s=6.9e4)
-    assert m.status(m.set_states, [0.0, float("nan"), 0.0, 0.0]) == ERROR
+    assert m.status_of(m.set_states, [0.0, float("nan"), 0.0, 0.0]) == ERROR
     assert "state v = NaN" in m.last_error()
     m.free()
 
     m = Model(fmu, "me_modes")
     m.init(p_s=6.9e4)
-    assert m.status(m.m.newDiscreteStates) == ERROR  # continuousTimeMode
-    m.m.reset()
+    assert m.status_of(m.s.newDiscreteStates) == ERROR  # continuousTimeMode
+    m.s.reset()
     m.init(p_s=6.9e4)
-    m.m.enterEventMode()
-    assert m.status(m.set_states, [0.0] * 4) == ERROR  # eventMode
-    m.m.reset()
+    m.s.enterEventMode()
+    assert m.status_of(m.set_states, [0.0] * 4) == ERROR  # eventMode
+    m.s.reset()
     m.init(p_s=6.9e4)
-    assert m.status(m.m.setReal, [fmu.vr["c"]], [1.0]) == ERROR
+    assert m.status_of(m.s.setReal, [fmu.vr["c"]], [1.0]) == ERROR
     assert "in continuousTimeMode only inputs" in m.last_error()
     m.free()
 
@@ -174,13 +140,13 @@ def test_initial_mode_and_stuck_piston(fmu):
     assert not info[3]  # valuesOfContinuousStatesChanged
     assert m.mode() == 0
     assert list(m.ders()[:2]) == [0.0, 0.0]
-    assert list(m.vec(m.m.getNominalsOfContinuousStates)) == [0.1, 0.1, 1e5, 1e5]
+    assert list(m.vec(m.s.getNominalsOfContinuousStates)) == [0.1, 0.1, 1e5, 1e5]
     # raising the supply in continuous-time mode: the indicator says breakaway, the mode waits
-    m.m.setReal([fmu.vr["p_s"]], [6.9e4])
-    assert m.mode() == 0 and m.vec(m.m.getEventIndicators)[1] < 0
-    m.m.enterEventMode()
-    m.m.newDiscreteStates()
-    m.m.enterContinuousTimeMode()
+    m.s.setReal([fmu.vr["p_s"]], [6.9e4])
+    assert m.mode() == 0 and m.vec(m.s.getEventIndicators)[1] < 0
+    m.s.enterEventMode()
+    m.s.newDiscreteStates()
+    m.s.enterContinuousTimeMode()
     assert m.mode() == 1 and m.ders()[1] > 0
     m.free()
 
@@ -207,17 +173,17 @@ def test_directional_derivatives_match_finite_differences(fmu, label, compressib
            **dict(zip(INPUTS, u)))
     expect_mode = {"sliding forward": 1, "sliding backward": -1, "compressible sliding": 1}.get(label, 0)
     assert m.mode() == expect_mode, label
-    unknowns = m.vr(DERS + REAL_OUTPUTS)
+    unknowns = m.vrs(DERS + REAL_OUTPUTS)
 
     def evaluate(x, uu):
         m.set_states(x)
-        m.m.setReal(m.vr(INPUTS), list(uu))
-        return np.concatenate([m.ders(), m.m.getReal(m.vr(REAL_OUTPUTS))])
+        m.s.setReal(m.vrs(INPUTS), list(uu))
+        return np.concatenate([m.ders(), m.s.getReal(m.vrs(REAL_OUTPUTS))])
 
     base = evaluate(x0, u)
     steps = [1e-7, 1e-7, 1e-2, 1e-2, 1e-2, 1e-2, 1e-5]
     for k, known in enumerate(STATES + INPUTS):
-        dd = np.array(m.m.getDirectionalDerivative(unknowns, [fmu.vr[known]], [1.0]))
+        dd = np.array(m.s.getDirectionalDerivative(unknowns, [fmu.vr[known]], [1.0]))
         h = steps[k]
         xp, xm, up, um = list(x0), list(x0), list(u), list(u)
         if k < 4:
@@ -233,7 +199,7 @@ def test_directional_derivatives_match_finite_differences(fmu, label, compressib
                if abs(a - b) > t]
         assert not bad, f"{label}: " + "; ".join(bad)
     if expect_mode == 0:
-        d = m.m.getDirectionalDerivative(m.vr(["der(x)", "der(v)"]), m.vr(STATES + INPUTS), [1.0] * 7)
+        d = m.s.getDirectionalDerivative(m.vrs(["der(x)", "der(v)"]), m.vrs(STATES + INPUTS), [1.0] * 7)
         assert d == [0.0, 0.0]
     assert np.all(np.isfinite(base))
     m.free()
@@ -243,13 +209,13 @@ def test_directional_derivative_reference_checks(fmu):
     m = Model(fmu, "me_ddrefs")
     m.init(p_s=6.9e4)
     with pytest.raises(FMICallException):
-        m.m.getDirectionalDerivative(m.vr(["p_s"]), m.vr(["x"]), [1.0])
+        m.s.getDirectionalDerivative(m.vrs(["p_s"]), m.vrs(["x"]), [1.0])
     assert "neither a real output nor a state derivative" in m.last_error()
     m.free()
     m = Model(fmu, "me_ddrefs2")
     m.init(p_s=6.9e4)
     with pytest.raises(FMICallException):
-        m.m.getDirectionalDerivative(m.vr(["v"]), m.vr(["M"]), [1.0])
+        m.s.getDirectionalDerivative(m.vrs(["v"]), m.vrs(["M"]), [1.0])
     assert "is not an input or a continuous state" in m.last_error()
     m.free()
 
