@@ -327,6 +327,17 @@ fn index_list(names: &[&str]) -> String {
 // XML
 // ------------------------------------------------------------------------------------------------
 
+/// One ModelStructure `<Unknown index=".." dependencies=".."/>`.
+fn write_unknown(w: &mut Writer<Vec<u8>>, name: &str, dependencies: &[&str]) -> io::Result<()> {
+    let i = index_of(name).to_string();
+    let d = index_list(dependencies);
+    w.create_element("Unknown")
+        .with_attribute(("index", i.as_str()))
+        .with_attribute(("dependencies", d.as_str()))
+        .write_empty()?;
+    Ok(())
+}
+
 fn write_variable(w: &mut Writer<Vec<u8>>, v: &Var) -> io::Result<()> {
     let vr = v.vr.to_string();
     let mut sv = w
@@ -491,34 +502,19 @@ fn write_all(w: &mut Writer<Vec<u8>>, guid: &str) -> io::Result<()> {
             w.create_element("ModelStructure").write_inner_content(|w| {
                 w.create_element("Outputs").write_inner_content(|w| {
                     for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output) {
-                        let i = index_of(v.name).to_string();
-                        let d = index_list(output_dependencies(v.name));
-                        w.create_element("Unknown")
-                            .with_attribute(("index", i.as_str()))
-                            .with_attribute(("dependencies", d.as_str()))
-                            .write_empty()?;
+                        write_unknown(w, v.name, output_dependencies(v.name))?;
                     }
                     Ok(())
                 })?;
                 w.create_element("Derivatives").write_inner_content(|w| {
                     for name in DERIVATIVES {
-                        let i = index_of(name).to_string();
-                        let d = index_list(output_dependencies(name));
-                        w.create_element("Unknown")
-                            .with_attribute(("index", i.as_str()))
-                            .with_attribute(("dependencies", d.as_str()))
-                            .write_empty()?;
+                        write_unknown(w, name, output_dependencies(name))?;
                     }
                     Ok(())
                 })?;
                 w.create_element("InitialUnknowns").write_inner_content(|w| {
                     for v in VARIABLES.iter().filter(|v| is_initial_unknown(v)) {
-                        let i = index_of(v.name).to_string();
-                        let d = index_list(&initial_dependencies(v.name));
-                        w.create_element("Unknown")
-                            .with_attribute(("index", i.as_str()))
-                            .with_attribute(("dependencies", d.as_str()))
-                            .write_empty()?;
+                        write_unknown(w, v.name, &initial_dependencies(v.name))?;
                     }
                     Ok(())
                 })?;
