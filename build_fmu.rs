@@ -85,10 +85,7 @@ fn main() {
 
 /// The workspace root (the directory of this file).
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask/ has a parent")
-        .to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask/ has a parent").to_path_buf()
 }
 
 fn target_dir() -> PathBuf {
@@ -107,9 +104,7 @@ fn target_dir() -> PathBuf {
 
 /// Where `cargo xtask fmu` writes the FMU.
 fn fmu_path() -> PathBuf {
-    target_dir()
-        .join("fmu")
-        .join(format!("{MODEL_IDENTIFIER}.fmu"))
+    target_dir().join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu"))
 }
 
 fn cargo() -> Command {
@@ -148,20 +143,15 @@ fn run(c: &mut Command) -> Result<()> {
 fn status(c: &mut Command) -> Result<ExitStatus> {
     println!("xtask> {}", show(c));
     let _ = io::stdout().flush();
-    c.stdin(Stdio::null())
-        .status()
-        .map_err(|e| format!("cannot run `{}`: {e}", show(c)))
+    c.stdin(Stdio::null()).status().map_err(|e| format!("cannot run `{}`: {e}", show(c)))
 }
 
 /// Runs a command, copying its stdout to ours line by line and returning those lines too.
 fn run_tee(c: &mut Command) -> Result<(ExitStatus, Vec<String>)> {
     println!("xtask> {}", show(c));
     let _ = io::stdout().flush();
-    let mut child = c
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .spawn()
-        .map_err(|e| format!("cannot run `{}`: {e}", show(c)))?;
+    let mut child =
+        c.stdin(Stdio::null()).stdout(Stdio::piped()).spawn().map_err(|e| format!("cannot run `{}`: {e}", show(c)))?;
     let mut lines = Vec::new();
     let out = child.stdout.take().expect("piped stdout");
     let stdout = io::stdout();
@@ -178,22 +168,12 @@ fn run_tee(c: &mut Command) -> Result<(ExitStatus, Vec<String>)> {
 }
 
 fn capture(program: &str, args: &[&str]) -> Option<String> {
-    let out = Command::new(program)
-        .args(args)
-        .stdin(Stdio::null())
-        .stderr(Stdio::null())
-        .output()
-        .ok()?;
-    out.status
-        .success()
-        .then(|| String::from_utf8_lossy(&out.stdout).into_owned())
+    let out = Command::new(program).args(args).stdin(Stdio::null()).stderr(Stdio::null()).output().ok()?;
+    out.status.success().then(|| String::from_utf8_lossy(&out.stdout).into_owned())
 }
 
 fn sha256_hex(data: &[u8]) -> String {
-    Sha256::digest(data)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    Sha256::digest(data).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Writes `data` to `path` unless it already holds exactly these bytes (keeps mtimes stable).
@@ -231,15 +211,11 @@ fn cmd_deps() -> Result<()> {
 }
 
 fn is_root() -> bool {
-    capture("id", &["-u"])
-        .map(|s| s.trim() == "0")
-        .unwrap_or(false)
+    capture("id", &["-u"]).map(|s| s.trim() == "0").unwrap_or(false)
 }
 
 fn have(program: &str) -> bool {
-    env::var_os("PATH")
-        .map(|p| env::split_paths(&p).any(|d| d.join(program).is_file()))
-        .unwrap_or(false)
+    env::var_os("PATH").map(|p| env::split_paths(&p).any(|d| d.join(program).is_file())).unwrap_or(false)
 }
 
 /// A libclang shared library as clang-sys (bindgen) looks for it: libclang.so, libclang-N.so,
@@ -319,9 +295,7 @@ fn ensure_libclang() -> Result<()> {
         println!("xtask deps: libclang not found; installing {LIBCLANG_PKG} with apt-get");
         let apt = |args: &[&str]| {
             let mut c = Command::new("apt-get");
-            c.args(args)
-                .env("DEBIAN_FRONTEND", "noninteractive")
-                .env("NEEDRESTART_MODE", "a");
+            c.args(args).env("DEBIAN_FRONTEND", "noninteractive").env("NEEDRESTART_MODE", "a");
             run(&mut c)
         };
         apt(&["update", "-q"])?;
@@ -331,9 +305,7 @@ fn ensure_libclang() -> Result<()> {
                 println!("xtask deps: libclang installed ({p})");
                 Ok(())
             }
-            None => Err(format!(
-                "{LIBCLANG_PKG} was installed but no libclang*.so was found; set LIBCLANG_PATH"
-            )),
+            None => Err(format!("{LIBCLANG_PKG} was installed but no libclang*.so was found; set LIBCLANG_PATH")),
         }
     } else if have("apt-get") {
         Err(format!(
@@ -341,12 +313,10 @@ fn ensure_libclang() -> Result<()> {
              then re-run this command."
         ))
     } else {
-        Err(
-            "libclang (needed by bindgen for fmi-sys) is missing: install libclang with your \
+        Err("libclang (needed by bindgen for fmi-sys) is missing: install libclang with your \
              package manager (Debian/Ubuntu: libclang-dev; Fedora: clang-devel) or set \
              LIBCLANG_PATH to the directory holding libclang.so, then re-run this command."
-                .to_string(),
-        )
+            .to_string())
     }
 }
 
@@ -376,14 +346,11 @@ fn ensure_venv() -> Result<()> {
             if cfg!(target_os = "linux") && have("apt-get") && is_root() {
                 let _ = fs::remove_dir_all(root().join(".venv"));
                 let mut a = Command::new("apt-get");
-                a.args(["install", "-y", "-q", "python3-venv"])
-                    .env("DEBIAN_FRONTEND", "noninteractive");
+                a.args(["install", "-y", "-q", "python3-venv"]).env("DEBIAN_FRONTEND", "noninteractive");
                 run(&mut a)?;
                 run(&mut c)?;
             } else {
-                return Err(format!(
-                    "{e}\n(on Debian/Ubuntu: apt-get install python3-venv)"
-                ));
+                return Err(format!("{e}\n(on Debian/Ubuntu: apt-get install python3-venv)"));
             }
         }
     }
@@ -397,29 +364,17 @@ fn ensure_venv() -> Result<()> {
     h.update(version.as_bytes());
     let want: String = h.finalize().iter().map(|b| format!("{b:02x}")).collect();
     let stamp = stamp_path();
-    if fs::read_to_string(&stamp)
-        .map(|s| s.trim() == want)
-        .unwrap_or(false)
-    {
+    if fs::read_to_string(&stamp).map(|s| s.trim() == want).unwrap_or(false) {
         println!("xtask deps: .venv up to date ({version}, {REQUIREMENTS} unchanged)");
         return Ok(());
     }
     println!("xtask deps: installing {REQUIREMENTS} into .venv ({version})");
     let _ = fs::remove_file(&stamp);
     let mut c = Command::new(&py);
-    c.args([
-        "-m",
-        "pip",
-        "install",
-        "--disable-pip-version-check",
-        "--no-input",
-        "--progress-bar",
-        "off",
-        "-r",
-    ])
-    .arg(&req)
-    .env("PIP_NO_INPUT", "1")
-    .current_dir(root());
+    c.args(["-m", "pip", "install", "--disable-pip-version-check", "--no-input", "--progress-bar", "off", "-r"])
+        .arg(&req)
+        .env("PIP_NO_INPUT", "1")
+        .current_dir(root());
     run(&mut c)?;
     fs::write(&stamp, format!("{want}\n")).map_err(|e| format!("cannot write stamp: {e}"))?;
     Ok(())
@@ -446,8 +401,9 @@ fn cmd_md() -> Result<Vec<u8>> {
     );
     let readme_path = root().join("README.md");
     let readme = fs::read_to_string(&readme_path).map_err(|e| format!("{}: {e}", readme_path.display()))?;
-    let updated = documentation::readme_with_variables(&readme)
-        .ok_or_else(|| format!("README.md lacks the markers {} ... {}", documentation::README_BEGIN, documentation::README_END))?;
+    let updated = documentation::readme_with_variables(&readme).ok_or_else(|| {
+        format!("README.md lacks the markers {} ... {}", documentation::README_BEGIN, documentation::README_END)
+    })?;
     let changed = write_if_changed(&readme_path, updated.as_bytes())?;
     println!("xtask md: {} the variable table in README.md", if changed { "updated" } else { "unchanged" });
     Ok(xml)
@@ -494,8 +450,7 @@ fn pack(entries: &[Entry]) -> Result<Vec<u8>> {
             .system(System::Unix)
             .unix_permissions(e.mode)
             .large_file(false);
-        w.start_file(e.name.as_str(), opts)
-            .map_err(|err| err.to_string())?;
+        w.start_file(e.name.as_str(), opts).map_err(|err| err.to_string())?;
         w.write_all(&e.data).map_err(|err| err.to_string())?;
     }
     Ok(w.finish().map_err(|e| e.to_string())?.into_inner())
@@ -508,36 +463,19 @@ fn cmd_fmu() -> Result<PathBuf> {
     let md = cmd_md()?;
     run(cargo().args(["build", "--release", "--lib", "--package", CRATE_NAME]))?;
 
-    let lib_name = format!(
-        "{}{CRATE_NAME}{}",
-        env::consts::DLL_PREFIX,
-        env::consts::DLL_SUFFIX
-    );
+    let lib_name = format!("{}{CRATE_NAME}{}", env::consts::DLL_PREFIX, env::consts::DLL_SUFFIX);
     let lib_path = target_dir().join("release").join(&lib_name);
-    let lib = fs::read(&lib_path)
-        .map_err(|e| format!("cannot read the built library {}: {e}", lib_path.display()))?;
+    let lib = fs::read(&lib_path).map_err(|e| format!("cannot read the built library {}: {e}", lib_path.display()))?;
     let guid = model_description::guid();
     let doc = documentation::documentation_html(MODEL_IDENTIFIER, &guid).into_bytes();
     let entries = [
+        Entry { name: "modelDescription.xml".into(), data: md, mode: 0o644 },
         Entry {
-            name: "modelDescription.xml".into(),
-            data: md,
-            mode: 0o644,
-        },
-        Entry {
-            name: format!(
-                "binaries/{}/{MODEL_IDENTIFIER}{}",
-                platform_folder()?,
-                env::consts::DLL_SUFFIX
-            ),
+            name: format!("binaries/{}/{MODEL_IDENTIFIER}{}", platform_folder()?, env::consts::DLL_SUFFIX),
             data: lib,
             mode: 0o755,
         },
-        Entry {
-            name: "documentation/index.html".into(),
-            data: doc,
-            mode: 0o644,
-        },
+        Entry { name: "documentation/index.html".into(), data: doc, mode: 0o644 },
     ];
     let zip = pack(&entries)?;
     // Reproducibility check: the same inputs must give the same bytes.
@@ -578,10 +516,7 @@ impl Counts {
     }
     fn text(&self) -> String {
         if self.seen {
-            format!(
-                "{} passed, {} failed, {} skipped",
-                self.passed, self.failed, self.skipped
-            )
+            format!("{} passed, {} failed, {} skipped", self.passed, self.failed, self.skipped)
         } else {
             "no test counts".into()
         }
@@ -665,11 +600,7 @@ fn cmd_test() -> Result<()> {
     stages.push(Stage {
         name: "deps",
         ok: deps.is_ok(),
-        note: deps
-            .as_ref()
-            .err()
-            .cloned()
-            .unwrap_or_else(|| "libclang, .venv".into()),
+        note: deps.as_ref().err().cloned().unwrap_or_else(|| "libclang, .venv".into()),
         secs: t.elapsed().as_secs_f64(),
     });
 
@@ -680,47 +611,28 @@ fn cmd_test() -> Result<()> {
             name: "fmu",
             ok: fmu.is_ok(),
             note: match &fmu {
-                Ok(p) => format!(
-                    "{} ({})",
-                    p.display(),
-                    human_size(fs::metadata(p).map(|m| m.len()).unwrap_or(0))
-                ),
+                Ok(p) => format!("{} ({})", p.display(), human_size(fs::metadata(p).map(|m| m.len()).unwrap_or(0))),
                 Err(e) => e.clone(),
             },
             secs: t.elapsed().as_secs_f64(),
         });
 
         let t = Instant::now();
-        let (ok, note) = match run_tee(
-            cargo()
-                .args(["test", "--workspace", "--no-fail-fast"])
-                .env("HA_FMU", fmu_path()),
-        ) {
-            Ok((st, lines)) => {
-                let c = parse_cargo_test(&lines);
-                total.add(c);
-                let note = if st.success() {
-                    c.text()
-                } else {
-                    format!("{} ({st})", c.text())
-                };
-                (st.success(), note)
-            }
-            Err(e) => (false, e),
-        };
-        stages.push(Stage {
-            name: "cargo test",
-            ok,
-            note,
-            secs: t.elapsed().as_secs_f64(),
-        });
+        let (ok, note) =
+            match run_tee(cargo().args(["test", "--workspace", "--no-fail-fast"]).env("HA_FMU", fmu_path())) {
+                Ok((st, lines)) => {
+                    let c = parse_cargo_test(&lines);
+                    total.add(c);
+                    let note = if st.success() { c.text() } else { format!("{} ({st})", c.text()) };
+                    (st.success(), note)
+                }
+                Err(e) => (false, e),
+            };
+        stages.push(Stage { name: "cargo test", ok, note, secs: t.elapsed().as_secs_f64() });
 
         let t = Instant::now();
         let (ok, note) = if !root().join("tests/python").is_dir() {
-            (
-                true,
-                "tests/python not found: no Python tests run".to_string(),
-            )
+            (true, "tests/python not found: no Python tests run".to_string())
         } else {
             match run_tee(
                 Command::new(venv_python())
@@ -735,22 +647,14 @@ fn cmd_test() -> Result<()> {
                     match st.code() {
                         Some(0) => (true, c.text()),
                         // 5: no tests were collected (the Python tests are not there yet).
-                        Some(5) => (
-                            true,
-                            "no tests collected (pytest exit 5), not a failure".into(),
-                        ),
+                        Some(5) => (true, "no tests collected (pytest exit 5), not a failure".into()),
                         _ => (false, format!("{} ({st})", c.text())),
                     }
                 }
                 Err(e) => (false, e),
             }
         };
-        stages.push(Stage {
-            name: "pytest",
-            ok,
-            note,
-            secs: t.elapsed().as_secs_f64(),
-        });
+        stages.push(Stage { name: "pytest", ok, note, secs: t.elapsed().as_secs_f64() });
     }
 
     let all_ok = stages.iter().all(|s| s.ok);
@@ -765,12 +669,7 @@ fn cmd_test() -> Result<()> {
             s.note.lines().next().unwrap_or("")
         );
     }
-    println!(
-        "  {:<11} {:<7} {:>7.1} s",
-        "all",
-        if all_ok { "ok" } else { "FAILED" },
-        t_all.elapsed().as_secs_f64()
-    );
+    println!("  {:<11} {:<7} {:>7.1} s", "all", if all_ok { "ok" } else { "FAILED" }, t_all.elapsed().as_secs_f64());
     if total.seen {
         println!("total: {}", total.text());
     }
@@ -813,21 +712,9 @@ mod tests {
 
     fn sample() -> Vec<Entry> {
         vec![
-            Entry {
-                name: "modelDescription.xml".into(),
-                data: b"<x/>".to_vec(),
-                mode: 0o644,
-            },
-            Entry {
-                name: "binaries/linux64/M.so".into(),
-                data: vec![7u8; 100_000],
-                mode: 0o755,
-            },
-            Entry {
-                name: "documentation/index.html".into(),
-                data: b"<p/>".to_vec(),
-                mode: 0o644,
-            },
+            Entry { name: "modelDescription.xml".into(), data: b"<x/>".to_vec(), mode: 0o644 },
+            Entry { name: "binaries/linux64/M.so".into(), data: vec![7u8; 100_000], mode: 0o755 },
+            Entry { name: "documentation/index.html".into(), data: b"<p/>".to_vec(), mode: 0o644 },
         ]
     }
 
@@ -848,11 +735,7 @@ mod tests {
         let mut rev = sample();
         rev.reverse();
         let b = pack(&rev).unwrap();
-        assert_eq!(
-            sha256_hex(&a),
-            sha256_hex(&b),
-            "input order or time changed the bytes"
-        );
+        assert_eq!(sha256_hex(&a), sha256_hex(&b), "input order or time changed the bytes");
 
         let mut z = zip::ZipArchive::new(io::Cursor::new(a)).unwrap();
         let names: Vec<String> = z.file_names().map(|n| n.unwrap().to_string()).collect();
@@ -884,10 +767,8 @@ mod tests {
         let c = parse_cargo_test(&lines);
         assert_eq!((c.passed, c.failed, c.skipped), (15, 2, 1));
 
-        let py: Vec<String> = ["....F", "1 failed, 10 passed, 2 skipped, 1 error in 4.20s"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
+        let py: Vec<String> =
+            ["....F", "1 failed, 10 passed, 2 skipped, 1 error in 4.20s"].iter().map(|s| s.to_string()).collect();
         let c = parse_pytest(&py);
         assert_eq!((c.passed, c.failed, c.skipped), (10, 2, 2));
         let c = parse_pytest(&["===== 5 passed in 0.1s =====".to_string()]);

@@ -17,7 +17,11 @@ fn supply(kind: &str, t: f64) -> f64 {
         "step" => P,
         "sine" | "sine-interpolated" => P * (2.0 * std::f64::consts::PI * t / PERIOD).sin(),
         "square" => {
-            if (t / (0.5 * PERIOD) + 1e-9).floor() as i64 % 2 == 0 { P } else { -P }
+            if (t / (0.5 * PERIOD) + 1e-9).floor() as i64 % 2 == 0 {
+                P
+            } else {
+                -P
+            }
         }
         _ => unreachable!(),
     }
@@ -33,8 +37,11 @@ fn run(params: Params, kind: &str) -> (f64, Actuator) {
         // "sine-interpolated": the master also passes the slope to the next sample
         // (fmi2SetRealInputDerivatives), so the input is continuous, piecewise linear.
         let slope = if kind == "sine-interpolated" { (supply(kind, t + H) - supply(kind, t)) / H } else { 0.0 };
-        a.set_inputs(Inputs { p_s: supply(kind, t), p_o: 0.0, f_ext: 0.0 }, Inputs { p_s: slope, ..Default::default() })
-            .unwrap();
+        a.set_inputs(
+            Inputs { p_s: supply(kind, t), p_o: 0.0, f_ext: 0.0 },
+            Inputs { p_s: slope, ..Default::default() },
+        )
+        .unwrap();
         a.advance(black_box((k + 1) as f64 * H)).unwrap();
         black_box(a.outputs());
     }
@@ -47,10 +54,9 @@ fn main() {
     let reps: usize = std::env::var("BENCH_REPS").ok().and_then(|s| s.parse().ok()).unwrap_or(15);
     println!("| model | supply | per 1 ms step [us] | per simulated s [ms] | steps / sim. s | rhs evals / sim. s | events / sim. s |");
     println!("|---|---|---|---|---|---|---|");
-    for (model, params) in [
-        ("incompressible", Params::default()),
-        ("compressible", Params { compressible: true, ..Params::default() }),
-    ] {
+    for (model, params) in
+        [("incompressible", Params::default()), ("compressible", Params { compressible: true, ..Params::default() })]
+    {
         for kind in ["step", "sine", "square", "sine-interpolated"] {
             let name = format!("{model}/{kind}");
             if filter.as_ref().is_some_and(|f| !name.contains(f.as_str())) {

@@ -6,10 +6,8 @@
 //! because the xtask (build_fmu.rs) includes all three with `#[path]` without depending on the
 //! FMU crate.
 
-use crate::variables::{
-    Var, VarType, ENUMERATIONS, UNITS, VARIABLES,
-};
 use crate::model_description::{causality, initial, variability};
+use crate::variables::{Var, VarType, ENUMERATIONS, UNITS, VARIABLES};
 use std::fmt::Write as _;
 
 /// The complete, self-contained HTML page (deterministic: same table, same bytes).
@@ -180,11 +178,7 @@ v_ss = 0.18017 m/s (incompressible, ideal_viscous).</p>
 
 fn variables_section(h: &mut String) {
     h.push_str("\n<h2 id=\"variables\">5. Variables</h2>\n");
-    let _ = writeln!(
-        h,
-        "<p>{} variables. <code>start</code> is the default value; units are SI.</p>",
-        VARIABLES.len()
-    );
+    let _ = writeln!(h, "<p>{} variables. <code>start</code> is the default value; units are SI.</p>", VARIABLES.len());
     h.push_str(
         "<table>\n<tr><th>name</th><th>vr</th><th>causality</th><th>variability</th>\
          <th>initial</th><th>type</th><th>unit</th><th>start</th><th>min</th><th>max</th>\
@@ -247,11 +241,7 @@ fn variables_section(h: &mut String) {
                     _ => base.push(format!("{sym}^{e}")),
                 }
             }
-            let base = if base.is_empty() {
-                "1".to_string()
-            } else {
-                base.join(" ")
-            };
+            let base = if base.is_empty() { "1".to_string() } else { base.join(" ") };
             let display: Vec<String> = u
                 .display
                 .iter()
@@ -259,12 +249,7 @@ fn variables_section(h: &mut String) {
                     if d.offset == 0.0 {
                         format!("{} (&times; {})", esc(d.name), fmt_num(d.factor))
                     } else {
-                        format!(
-                            "{} (&times; {} + {})",
-                            esc(d.name),
-                            fmt_num(d.factor),
-                            fmt_num(d.offset)
-                        )
+                        format!("{} (&times; {} + {})", esc(d.name), fmt_num(d.factor), fmt_num(d.offset))
                     }
                 })
                 .collect();
@@ -342,10 +327,8 @@ fn value_str(v: &Var, x: Option<f64>) -> String {
         VarType::Integer => format!("{}", x as i64),
         VarType::Boolean => (if x != 0.0 { "true" } else { "false" }).to_string(),
         VarType::Enumeration(name) => {
-            let item = ENUMERATIONS
-                .iter()
-                .find(|e| e.name == name)
-                .and_then(|e| e.items.iter().find(|it| it.1 as f64 == x));
+            let item =
+                ENUMERATIONS.iter().find(|e| e.name == name).and_then(|e| e.items.iter().find(|it| it.1 as f64 == x));
             match item {
                 Some((item, value, _)) => format!("{value} ({item})"),
                 None => format!("{}", x as i64),
@@ -398,12 +381,7 @@ mod tests {
                 v.name
             );
         }
-        for section in [
-            "id=\"friction\"",
-            "id=\"stickslip\"",
-            "id=\"mechanics\"",
-            "id=\"linear\"",
-        ] {
+        for section in ["id=\"friction\"", "id=\"stickslip\"", "id=\"mechanics\"", "id=\"linear\""] {
             assert!(a.contains(section), "{section} missing");
         }
     }

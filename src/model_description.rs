@@ -22,18 +22,9 @@ pub const MODEL_NAME: &str = "HydraulicActuator";
 const GENERATOR_FORMAT: u32 = 2;
 /// The log categories, in declaration order.
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    (
-        "logEvents",
-        "Discrete events: mode changes (time, cause, new mode) and end stops",
-    ),
-    (
-        "logStatusWarning",
-        "Messages of calls that return fmi2Warning",
-    ),
-    (
-        "logStatusError",
-        "Messages of calls that return fmi2Error, fmi2Discard or fmi2Fatal",
-    ),
+    ("logEvents", "Discrete events: mode changes (time, cause, new mode) and end stops"),
+    ("logStatusWarning", "Messages of calls that return fmi2Warning"),
+    ("logStatusError", "Messages of calls that return fmi2Error, fmi2Discard or fmi2Fatal"),
     ("logAll", "Every FMI function call"),
 ];
 
@@ -209,11 +200,7 @@ pub fn fmt_start(v: &Var, s: f64) -> String {
 // ------------------------------------------------------------------------------------------------
 
 fn index_of(name: &str) -> usize {
-    VARIABLES
-        .iter()
-        .position(|v| v.name == name)
-        .expect("variable in the table")
-        + 1
+    VARIABLES.iter().position(|v| v.name == name).expect("variable in the table") + 1
 }
 
 /// Direct dependencies of an output or a state derivative on the knowns of Continuous-Time and
@@ -317,10 +304,7 @@ fn index_list(names: &[&str]) -> String {
     let mut idx: Vec<usize> = names.iter().map(|n| index_of(n)).collect();
     idx.sort_unstable();
     idx.dedup();
-    idx.iter()
-        .map(|i| i.to_string())
-        .collect::<Vec<_>>()
-        .join(" ")
+    idx.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" ")
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -440,8 +424,10 @@ fn write_all(w: &mut Writer<Vec<u8>>, guid: &str) -> io::Result<()> {
                         b.write_empty()?;
                         for d in u.display {
                             let f = fmt_f64(d.factor);
-                            let mut e =
-                                w.create_element("DisplayUnit").with_attribute(("name", d.name)).with_attribute(("factor", f.as_str()));
+                            let mut e = w
+                                .create_element("DisplayUnit")
+                                .with_attribute(("name", d.name))
+                                .with_attribute(("factor", f.as_str()));
                             let o = fmt_f64(d.offset);
                             if d.offset != 0.0 {
                                 e = e.with_attribute(("offset", o.as_str()));
@@ -549,16 +535,7 @@ mod tests {
 
     #[test]
     fn floats_round_trip() {
-        for x in [
-            0.0,
-            38.5,
-            1.442e8,
-            1e-10,
-            0.07 / 1.442e8,
-            core::f64::consts::PI * 0.016 * 0.016,
-            -0.04,
-            1e-5,
-        ] {
+        for x in [0.0, 38.5, 1.442e8, 1e-10, 0.07 / 1.442e8, core::f64::consts::PI * 0.016 * 0.016, -0.04, 1e-5] {
             let s = fmt_f64(x);
             assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
         }

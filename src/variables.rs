@@ -180,43 +180,18 @@ const INCH: f64 = 0.0254;
 const PSI: f64 = 6894.757293168361;
 
 const fn du(name: &'static str, factor: f64) -> DisplayUnit {
-    DisplayUnit {
-        name,
-        factor,
-        offset: 0.0,
-    }
+    DisplayUnit { name, factor, offset: 0.0 }
 }
 
-const fn unit(
-    name: &'static str,
-    kg: i32,
-    m: i32,
-    s: i32,
-    rad: i32,
-    display: &'static [DisplayUnit],
-) -> UnitDef {
-    UnitDef {
-        name,
-        kg,
-        m,
-        s,
-        rad,
-        display,
-    }
+const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32, display: &'static [DisplayUnit]) -> UnitDef {
+    UnitDef { name, kg, m, s, rad, display }
 }
 
 /// Every unit used by [`VARIABLES`], SI, with display units (value_display = factor*value_SI + offset).
 pub const UNITS: &[UnitDef] = &[
     unit("Pa", 1, -1, -2, 0, &[du("bar", 1e-5), du("psi", 1.0 / PSI)]),
     unit("m", 0, 1, 0, 0, &[du("mm", 1e3), du("in", 1.0 / INCH)]),
-    unit(
-        "m/s",
-        0,
-        1,
-        -1,
-        0,
-        &[du("mm/s", 1e3), du("in/s", 1.0 / INCH)],
-    ),
+    unit("m/s", 0, 1, -1, 0, &[du("mm/s", 1e3), du("in/s", 1.0 / INCH)]),
     unit("m/s2", 0, 1, -2, 0, &[du("in/s2", 1.0 / INCH)]),
     unit("N", 1, 1, -2, 0, &[du("lbf", 1.0 / LBF)]),
     unit("N.s/m", 1, 0, -1, 0, &[du("lbf.s/in", INCH / LBF)]),
@@ -224,33 +199,12 @@ pub const UNITS: &[UnitDef] = &[
     unit("m3/s", 0, 3, -1, 0, &[du("l/min", 6e4)]),
     unit("m3/(s.Pa)", -1, 4, 1, 0, &[du("l/(min.bar)", 6e9)]),
     unit("Pa.s/m3", 1, -4, -1, 0, &[du("bar.min/l", 1e-5 / 6e4)]),
-    unit(
-        "m2",
-        0,
-        2,
-        0,
-        0,
-        &[du("mm2", 1e6), du("in2", 1.0 / (INCH * INCH))],
-    ),
-    unit(
-        "m3",
-        0,
-        3,
-        0,
-        0,
-        &[du("cm3", 1e6), du("in3", 1.0 / (INCH * INCH * INCH))],
-    ),
+    unit("m2", 0, 2, 0, 0, &[du("mm2", 1e6), du("in2", 1.0 / (INCH * INCH))]),
+    unit("m3", 0, 3, 0, 0, &[du("cm3", 1e6), du("in3", 1.0 / (INCH * INCH * INCH))]),
     unit("s/m", 0, -1, 1, 0, &[du("s/in", INCH)]),
     unit("N/m", 1, 0, -2, 0, &[du("lbf/in", INCH / LBF)]),
     unit("s", 0, 0, 1, 0, &[du("ms", 1e3)]),
-    unit(
-        "rad/s",
-        0,
-        0,
-        -1,
-        1,
-        &[du("Hz", 1.0 / (2.0 * core::f64::consts::PI))],
-    ),
+    unit("rad/s", 0, 0, -1, 1, &[du("Hz", 1.0 / (2.0 * core::f64::consts::PI))]),
     unit("Pa.s", 1, -1, -1, 0, &[du("cP", 1e3)]),
     unit("m/(s.Pa)", -1, 2, 1, 0, &[du("(mm/s)/bar", 1e8)]),
     unit("m/(s.N)", -1, 0, 1, 0, &[du("(in/s)/lbf", LBF / INCH)]),
@@ -265,36 +219,12 @@ pub const UNITS: &[UnitDef] = &[
 pub const ENUMERATIONS: &[EnumDef] = &[EnumDef {
     name: "FrictionModel",
     items: &[
-        (
-            "visco_elastic",
-            1,
-            "(F0*sign(v) + delta*v)*exp(-xi*|v|) + F_p (eq. 1, case a)",
-        ),
-        (
-            "ideal_viscous",
-            2,
-            "F0*exp(-xi*|v|)*sign(v) + delta*v + F_p (eq. 2, case c)",
-        ),
-        (
-            "linearized",
-            3,
-            "F0*sign(v) + (delta - xi*F0)*v + F_p (eq. 3)",
-        ),
-        (
-            "dry",
-            4,
-            "F0*exp(-xi*|v|)*sign(v), no pressure term (case d)",
-        ),
-        (
-            "pressure_only",
-            5,
-            "F_p only (sliding friction only), no static limit",
-        ),
-        (
-            "viscous_pressure",
-            6,
-            "delta*v + F_p (constrained metallic contact, F0 = 0), no static limit",
-        ),
+        ("visco_elastic", 1, "(F0*sign(v) + delta*v)*exp(-xi*|v|) + F_p (eq. 1, case a)"),
+        ("ideal_viscous", 2, "F0*exp(-xi*|v|)*sign(v) + delta*v + F_p (eq. 2, case c)"),
+        ("linearized", 3, "F0*sign(v) + (delta - xi*F0)*v + F_p (eq. 3)"),
+        ("dry", 4, "F0*exp(-xi*|v|)*sign(v), no pressure term (case d)"),
+        ("pressure_only", 5, "F_p only (sliding friction only), no static limit"),
+        ("viscous_pressure", 6, "delta*v + F_p (constrained metallic contact, F0 = 0), no static limit"),
     ],
 }];
 
@@ -302,13 +232,7 @@ pub const ENUMERATIONS: &[EnumDef] = &[EnumDef {
 // Variables
 // ------------------------------------------------------------------------------------------------
 
-const fn base(
-    name: &'static str,
-    vr: u32,
-    ty: VarType,
-    causality: Causality,
-    variability: Variability,
-) -> Var {
+const fn base(name: &'static str, vr: u32, ty: VarType, causality: Causality, variability: Variability) -> Var {
     Var {
         name,
         vr,
@@ -377,7 +301,16 @@ const fn output(
     display: Option<&'static str>,
     description: &'static str,
 ) -> Var {
-    real(name, vr, Causality::Output, Variability::Continuous, Some(Initial::Calculated), Some(unit), display, description)
+    real(
+        name,
+        vr,
+        Causality::Output,
+        Variability::Continuous,
+        Some(Initial::Calculated),
+        Some(unit),
+        display,
+        description,
+    )
 }
 
 const fn param(
@@ -396,13 +329,7 @@ const fn param(
 }
 
 const fn boolean(name: &'static str, vr: u32, description: &'static str) -> Var {
-    let mut v = base(
-        name,
-        vr,
-        VarType::Boolean,
-        Causality::Parameter,
-        Variability::Fixed,
-    );
+    let mut v = base(name, vr, VarType::Boolean, Causality::Parameter, Variability::Fixed);
     v.initial = Some(Initial::Exact);
     v.start = Some(0.0);
     v.description = description;
@@ -430,7 +357,16 @@ const fn local(
     derivative: Option<&'static str>,
     description: &'static str,
 ) -> Var {
-    let mut v = real(name, vr, Causality::Local, Variability::Continuous, Some(Initial::Calculated), Some(unit), display, description);
+    let mut v = real(
+        name,
+        vr,
+        Causality::Local,
+        Variability::Continuous,
+        Some(Initial::Calculated),
+        Some(unit),
+        display,
+        description,
+    );
     v.derivative = derivative;
     v
 }
@@ -454,13 +390,7 @@ mod defaults {
 }
 
 const fn mode_output() -> Var {
-    let mut v = base(
-        "mode",
-        vr::MODE,
-        VarType::Integer,
-        Causality::Output,
-        Variability::Discrete,
-    );
+    let mut v = base("mode", vr::MODE, VarType::Integer, Causality::Output, Variability::Discrete);
     v.initial = Some(Initial::Calculated);
     v.min = Some(-1.0);
     v.max = Some(1.0);
@@ -708,11 +638,7 @@ mod tests {
             if let Some(u) = a.unit {
                 let def = unit_def(u).unwrap_or_else(|| panic!("unit {u} of {} undefined", a.name));
                 if let Some(d) = a.display_unit {
-                    assert!(
-                        def.display.iter().any(|x| x.name == d),
-                        "display unit {d} of {}",
-                        a.name
-                    );
+                    assert!(def.display.iter().any(|x| x.name == d), "display unit {d} of {}", a.name);
                 }
             } else {
                 assert!(a.display_unit.is_none());

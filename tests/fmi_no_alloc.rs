@@ -13,14 +13,24 @@ use hydraulic_actuator::variables::vr;
 #[global_allocator]
 static GLOBAL: common::Counting = common::Counting;
 
-unsafe extern "C" fn quiet_logger(_: *mut c_void, _: sys::fmi2String, _: sys::fmi2Status, _: sys::fmi2String, _: sys::fmi2String) {}
+unsafe extern "C" fn quiet_logger(
+    _: *mut c_void,
+    _: sys::fmi2String,
+    _: sys::fmi2Status,
+    _: sys::fmi2String,
+    _: sys::fmi2String,
+) {
+}
 
 #[test]
 fn do_step_loop_allocates_nothing() {
     type Fixed = unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String);
     // SAFETY: the logger is never called with logging off; its first five arguments match.
     let logger: sys::fmi2CallbackLogger = unsafe {
-        Some(std::mem::transmute::<Fixed, unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String, ...)>(quiet_logger))
+        Some(std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String, ...),
+        >(quiet_logger))
     };
     let callbacks = sys::fmi2CallbackFunctions {
         logger,
@@ -33,13 +43,22 @@ fn do_step_loop_allocates_nothing() {
     let guid = CString::new(hydraulic_actuator::model_description::guid()).unwrap();
     for compressible in [0, 1] {
         unsafe {
-            let c = fmi2Instantiate(name.as_ptr() as *const c_char, sys::fmi2Type_fmi2CoSimulation, guid.as_ptr(), std::ptr::null(), &callbacks, 0, 0);
+            let c = fmi2Instantiate(
+                name.as_ptr() as *const c_char,
+                sys::fmi2Type_fmi2CoSimulation,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &callbacks,
+                0,
+                0,
+            );
             assert!(!c.is_null());
             assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
             assert_eq!(fmi2SetBoolean(c, &vr::COMPRESSIBLE, 1, &compressible), 0);
             assert_eq!(fmi2EnterInitializationMode(c), 0);
             assert_eq!(fmi2ExitInitializationMode(c), 0);
-            let outs = [vr::X, vr::V, vr::A, vr::P1, vr::P2, vr::Q1, vr::Q2, vr::Q_L, vr::F_T, vr::F_E, vr::F_S, vr::F_P];
+            let outs =
+                [vr::X, vr::V, vr::A, vr::P1, vr::P2, vr::Q1, vr::Q2, vr::Q_L, vr::F_T, vr::F_E, vr::F_S, vr::F_P];
             let mut y = [0.0; 12];
             let mut mode = 0;
             let mut run = |k: usize| {
@@ -59,7 +78,12 @@ fn do_step_loop_allocates_nothing() {
             }
             let after = common::allocations();
             assert!(y.iter().all(|v| v.is_finite()));
-            assert_eq!(after - before, 0, "compressible = {compressible}: {} allocations in 2990 steps", after - before);
+            assert_eq!(
+                after - before,
+                0,
+                "compressible = {compressible}: {} allocations in 2990 steps",
+                after - before
+            );
             fmi2FreeInstance(c);
         }
     }

@@ -15,16 +15,32 @@ const OK: sys::fmi2Status = 0;
 const ERROR: sys::fmi2Status = 3;
 const FATAL: sys::fmi2Status = 4;
 
-unsafe extern "C" fn quiet_logger(_: *mut c_void, _: sys::fmi2String, _: sys::fmi2Status, _: sys::fmi2String, _: sys::fmi2String) {}
+unsafe extern "C" fn quiet_logger(
+    _: *mut c_void,
+    _: sys::fmi2String,
+    _: sys::fmi2Status,
+    _: sys::fmi2String,
+    _: sys::fmi2String,
+) {
+}
 
 fn callbacks() -> sys::fmi2CallbackFunctions {
     type Fixed = unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String);
     // SAFETY: the FMU calls the logger as logger(env, name, status, category, "%s", msg); the
     // receiver ignores everything, and the first five arguments have the same ABI.
     let logger: sys::fmi2CallbackLogger = unsafe {
-        Some(std::mem::transmute::<Fixed, unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String, ...)>(quiet_logger))
+        Some(std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String, ...),
+        >(quiet_logger))
     };
-    sys::fmi2CallbackFunctions { logger, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: std::ptr::null_mut() }
+    sys::fmi2CallbackFunctions {
+        logger,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    }
 }
 
 #[path = "support/rng.rs"]
@@ -100,7 +116,10 @@ unsafe fn storm(ty: sys::fmi2Type, seed: u64, calls: usize) {
                 }
                 ("ME Euler step", s)
             }
-            0 => ("SetupExperiment", fmi2SetupExperiment(c, rng.below(2) as i32, 1e-6, 0.0, rng.below(2) as i32, rng.real())),
+            0 => (
+                "SetupExperiment",
+                fmi2SetupExperiment(c, rng.below(2) as i32, 1e-6, 0.0, rng.below(2) as i32, rng.real()),
+            ),
             1 => ("EnterInitializationMode", fmi2EnterInitializationMode(c)),
             2 | 3 => ("ExitInitializationMode", fmi2ExitInitializationMode(c)),
             4 => ("Terminate", fmi2Terminate(c)),
@@ -147,7 +166,10 @@ unsafe fn storm(ty: sys::fmi2Type, seed: u64, calls: usize) {
                     }
                     ("SerializedFMUstateSize", s)
                 }
-                None => ("SerializedFMUstateSize(null)", fmi2SerializedFMUstateSize(c, std::ptr::null_mut(), std::ptr::null_mut())),
+                None => (
+                    "SerializedFMUstateSize(null)",
+                    fmi2SerializedFMUstateSize(c, std::ptr::null_mut(), std::ptr::null_mut()),
+                ),
             },
             19 => {
                 let mut b = bytes.clone();
@@ -171,18 +193,42 @@ unsafe fn storm(ty: sys::fmi2Type, seed: u64, calls: usize) {
             },
             21 => {
                 let order: Vec<i32> = (0..n).map(|_| rng.below(3) as i32).collect();
-                ("SetRealInputDerivatives", fmi2SetRealInputDerivatives(c, vrs.as_ptr(), n, order.as_ptr(), reals.as_ptr()))
+                (
+                    "SetRealInputDerivatives",
+                    fmi2SetRealInputDerivatives(c, vrs.as_ptr(), n, order.as_ptr(), reals.as_ptr()),
+                )
             }
             22 => {
                 let order: Vec<i32> = (0..n).map(|_| rng.below(3) as i32).collect();
-                ("GetRealOutputDerivatives", fmi2GetRealOutputDerivatives(c, vrs.as_ptr(), n, order.as_ptr(), out.as_mut_ptr()))
+                (
+                    "GetRealOutputDerivatives",
+                    fmi2GetRealOutputDerivatives(c, vrs.as_ptr(), n, order.as_ptr(), out.as_mut_ptr()),
+                )
             }
             23 => {
                 let known: Vec<u32> = (0..n).map(|_| rng.vr()).collect();
-                ("GetDirectionalDerivative", fmi2GetDirectionalDerivative(c, vrs.as_ptr(), n, known.as_ptr(), n, reals.as_ptr(), out.as_mut_ptr()))
+                (
+                    "GetDirectionalDerivative",
+                    fmi2GetDirectionalDerivative(
+                        c,
+                        vrs.as_ptr(),
+                        n,
+                        known.as_ptr(),
+                        n,
+                        reals.as_ptr(),
+                        out.as_mut_ptr(),
+                    ),
+                )
             }
             24 => {
-                let mut info = sys::fmi2EventInfo { newDiscreteStatesNeeded: 0, terminateSimulation: 0, nominalsOfContinuousStatesChanged: 0, valuesOfContinuousStatesChanged: 0, nextEventTimeDefined: 0, nextEventTime: 0.0 };
+                let mut info = sys::fmi2EventInfo {
+                    newDiscreteStatesNeeded: 0,
+                    terminateSimulation: 0,
+                    nominalsOfContinuousStatesChanged: 0,
+                    valuesOfContinuousStatesChanged: 0,
+                    nextEventTimeDefined: 0,
+                    nextEventTime: 0.0,
+                };
                 let s = match rng.below(3) {
                     0 => fmi2EnterEventMode(c),
                     1 => fmi2NewDiscreteStates(c, &mut info),

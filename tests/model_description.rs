@@ -10,8 +10,7 @@ use quick_xml::{Reader, XmlVersion};
 
 fn committed() -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/modelDescription.xml");
-    std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("{path}: {e}; run `cargo xtask md`"))
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}; run `cargo xtask md`"))
 }
 
 #[test]
@@ -28,7 +27,10 @@ fn attrs(e: &quick_xml::events::BytesStart) -> Attrs {
     e.attributes()
         .map(|a| {
             let a = a.unwrap();
-            (String::from_utf8_lossy(a.key.as_ref().as_ref()).into_owned(), a.normalized_value(XmlVersion::Implicit1_0).unwrap().into_owned())
+            (
+                String::from_utf8_lossy(a.key.as_ref().as_ref()).into_owned(),
+                a.normalized_value(XmlVersion::Implicit1_0).unwrap().into_owned(),
+            )
         })
         .collect()
 }
@@ -60,7 +62,9 @@ fn parse(xml: &str) -> (Attrs, Vec<(Attrs, String, Attrs)>, Vec<(String, usize, 
         match name.as_str() {
             "fmiModelDescription" => root = a,
             "ScalarVariable" => current = Some(a),
-            "Real" | "Integer" | "Boolean" | "Enumeration" | "String" if stack.last().map(String::as_str) == Some("ScalarVariable") => {
+            "Real" | "Integer" | "Boolean" | "Enumeration" | "String"
+                if stack.last().map(String::as_str) == Some("ScalarVariable") =>
+            {
                 vars.push((current.take().unwrap(), name.clone(), a));
             }
             "Unknown" => {
@@ -139,7 +143,10 @@ fn parsed_file_matches_the_table() {
         assert_eq!(VARIABLES[i - 1].name, der);
         let (sv, _, t) = &vars[i - 1];
         assert_eq!(sv["causality"], "local");
-        assert_eq!(t["derivative"].parse::<usize>().unwrap(), VARIABLES.iter().position(|v| v.name == *state).unwrap() + 1);
+        assert_eq!(
+            t["derivative"].parse::<usize>().unwrap(),
+            VARIABLES.iter().position(|v| v.name == *state).unwrap() + 1
+        );
         for &d in deps {
             assert!(is_known(d), "{der} depends on {}", VARIABLES[d - 1].name);
         }
@@ -186,7 +193,9 @@ fn both_interfaces_are_declared() {
         let mut r = Reader::from_str(&xml);
         loop {
             match r.read_event().unwrap() {
-                Event::Empty(e) | Event::Start(e) if String::from_utf8_lossy(e.name().as_ref().as_ref()) == el => return attrs(&e),
+                Event::Empty(e) | Event::Start(e) if String::from_utf8_lossy(e.name().as_ref().as_ref()) == el => {
+                    return attrs(&e)
+                }
                 Event::Eof => panic!("no {el} element"),
                 _ => {}
             }

@@ -29,7 +29,11 @@ impl Rng {
     }
     /// 0 with probability p_zero, else log-uniform in [lo, hi].
     fn maybe_zero(&mut self, p_zero: f64, lo: f64, hi: f64) -> f64 {
-        if self.chance(p_zero) { 0.0 } else { self.log_uniform(lo, hi) }
+        if self.chance(p_zero) {
+            0.0
+        } else {
+            self.log_uniform(lo, hi)
+        }
     }
 }
 
@@ -96,9 +100,17 @@ fn random_valid_parameters_and_inputs() {
             // Held inputs that jump every 50 ms on average, or ramps towards random points.
             if k == 0 || r.chance(1.0 / 50.0) {
                 let next = random_inputs(&mut r);
-                let now = Inputs { p_s: u.p_s + du.p_s * (t - t_set), p_o: u.p_o + du.p_o * (t - t_set), f_ext: u.f_ext + du.f_ext * (t - t_set) };
+                let now = Inputs {
+                    p_s: u.p_s + du.p_s * (t - t_set),
+                    p_o: u.p_o + du.p_o * (t - t_set),
+                    f_ext: u.f_ext + du.f_ext * (t - t_set),
+                };
                 if interpolate {
-                    du = Inputs { p_s: (next.p_s - now.p_s) / 0.05, p_o: (next.p_o - now.p_o) / 0.05, f_ext: (next.f_ext - now.f_ext) / 0.05 };
+                    du = Inputs {
+                        p_s: (next.p_s - now.p_s) / 0.05,
+                        p_o: (next.p_o - now.p_o) / 0.05,
+                        f_ext: (next.f_ext - now.f_ext) / 0.05,
+                    };
                     u = now;
                 } else {
                     u = next;
@@ -117,7 +129,11 @@ fn random_valid_parameters_and_inputs() {
                 assert!(o.v == 0.0 && o.a == 0.0, "moving while stuck: {}", what());
             }
             let split = o.f_e + o.f_s + o.f_p;
-            assert!((o.f_t - split).abs() <= 1e-9 * (o.f_e.abs() + o.f_s.abs() + o.f_p.abs()) + 1e-9, "F_T != F_e + F_s + F_p: {}", what());
+            assert!(
+                (o.f_t - split).abs() <= 1e-9 * (o.f_e.abs() + o.f_s.abs() + o.f_p.abs()) + 1e-9,
+                "F_T != F_e + F_s + F_p: {}",
+                what()
+            );
             if p.end_stops {
                 let half = 0.5 * p.stroke;
                 assert!(o.x.abs() <= half * (1.0 + 1e-9), "outside the stroke: {}", what());

@@ -88,7 +88,9 @@ fn model_matches_reference_traces() {
             count += 1;
             let tol = if *c == "mode" { 0.0 } else { 1e-6 };
             if err > tol {
-                failures.push(format!("{name}.{c}: worst relative error {err:.2e} at t = {t}: model {got}, reference {want}"));
+                failures.push(format!(
+                    "{name}.{c}: worst relative error {err:.2e} at t = {t}: model {got}, reference {want}"
+                ));
             }
         }
     }

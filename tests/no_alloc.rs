@@ -27,7 +27,11 @@ fn advance_never_allocates_after_the_first_call() {
             let t = k as f64 * 1e-3;
             // Sine with input slopes on odd steps: every code path (stuck, sliding, events).
             let u = Inputs { p_s: 6.9e4 * (std::f64::consts::PI * t).sin(), p_o: 0.0, f_ext: 0.0 };
-            let du = if k % 2 == 1 { Inputs { p_s: 6.9e4 * std::f64::consts::PI * (std::f64::consts::PI * t).cos(), ..Default::default() } } else { Inputs::default() };
+            let du = if k % 2 == 1 {
+                Inputs { p_s: 6.9e4 * std::f64::consts::PI * (std::f64::consts::PI * t).cos(), ..Default::default() }
+            } else {
+                Inputs::default()
+            };
             a.set_inputs(u, du).unwrap();
             a.advance(t + 1e-3).unwrap();
             sum += a.outputs().v + a.output_derivatives().a;

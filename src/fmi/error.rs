@@ -50,7 +50,12 @@ impl fmt::Display for FmiError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             FmiError::IllegalCall { func, phase, interface } => {
-                write!(f, "{func} is not allowed in state {} (FMI 2.0 {} state machine)", phase.name(), interface.name())
+                write!(
+                    f,
+                    "{func} is not allowed in state {} (FMI 2.0 {} state machine)",
+                    phase.name(),
+                    interface.name()
+                )
             }
             FmiError::WrongInterface { func, interface } => {
                 let other = match interface {

@@ -7,8 +7,8 @@ use std::ffi::{c_char, CString};
 
 use fmi_sys::fmi2 as sys;
 
-use crate::model::params::Geometry;
 use crate::model::actuator::ME_STATES;
+use crate::model::params::Geometry;
 use crate::model::{self, geometry, Actuator, Inputs, Linear, Outputs, Params, Snapshot};
 use crate::model_description::LOG_CATEGORIES;
 use crate::variables::{self as vars, vr, Causality, Var, VarType, Variability};
@@ -352,7 +352,8 @@ pub fn geometry_or_zero(p: &Params) -> Geometry {
         && p.l.is_finite()
         && p.mu_oil > 0.0
         && p.mu_oil.is_finite();
-    let g = if ok { geometry(p.r_i, p.k, p.l, p.mu_oil) } else { Geometry { a_p: 0.0, delta: 0.0, gamma: 0.0, g_l: 0.0 } };
+    let g =
+        if ok { geometry(p.r_i, p.k, p.l, p.mu_oil) } else { Geometry { a_p: 0.0, delta: 0.0, gamma: 0.0, g_l: 0.0 } };
     let z = |x: f64| if x.is_finite() { x } else { 0.0 };
     Geometry { a_p: z(g.a_p), delta: z(g.delta), gamma: z(g.gamma), g_l: z(g.g_l) }
 }

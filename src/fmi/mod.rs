@@ -108,7 +108,11 @@ pub(crate) unsafe fn guarded(
         Err(p) => {
             if let Some(inst) = instance(c) {
                 inst.s.phase = Phase::Fatal;
-                inst.log.log(FATAL, LogCat::StatusError, &format!("{func}: internal error (panic): {}", panic_text(&*p)));
+                inst.log.log(
+                    FATAL,
+                    LogCat::StatusError,
+                    &format!("{func}: internal error (panic): {}", panic_text(&*p)),
+                );
             }
             FATAL
         }
@@ -162,17 +166,25 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     const F: &str = "fmi2SetDebugLogging";
-    guarded(c, F, allowed::SET_DEBUG_LOGGING, || format!("loggingOn = {loggingOn}, nCategories = {nCategories}"), |i| {
-        let ptrs = slice(categories, nCategories, F, "categories")?;
-        let mut names = Vec::with_capacity(ptrs.len());
-        for &p in ptrs {
-            if p.is_null() {
-                return Err(FmiError::NullPointer { func: F, arg: "categories[i]" });
+    guarded(
+        c,
+        F,
+        allowed::SET_DEBUG_LOGGING,
+        || format!("loggingOn = {loggingOn}, nCategories = {nCategories}"),
+        |i| {
+            let ptrs = slice(categories, nCategories, F, "categories")?;
+            let mut names = Vec::with_capacity(ptrs.len());
+            for &p in ptrs {
+                if p.is_null() {
+                    return Err(FmiError::NullPointer { func: F, arg: "categories[i]" });
+                }
+                names.push(
+                    CStr::from_ptr(p).to_str().map_err(|_| FmiError::BadArgument("category is not UTF-8".into()))?,
+                );
             }
-            names.push(CStr::from_ptr(p).to_str().map_err(|_| FmiError::BadArgument("category is not UTF-8".into()))?);
-        }
-        i.set_debug_logging(loggingOn != 0, &names)
-    })
+            i.set_debug_logging(loggingOn != 0, &names)
+        },
+    )
 }
 
 // ================================================================================================
@@ -261,7 +273,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
         c,
         "fmi2SetupExperiment",
         allowed::SETUP_EXPERIMENT,
-        || format!("toleranceDefined = {toleranceDefined}, tolerance = {tolerance}, startTime = {startTime}, stopTimeDefined = {stopTimeDefined}, stopTime = {stopTime}"),
+        || {
+            format!("toleranceDefined = {toleranceDefined}, tolerance = {tolerance}, startTime = {startTime}, stopTimeDefined = {stopTimeDefined}, stopTime = {stopTime}")
+        },
         |i| {
             i.setup_experiment(
                 (toleranceDefined != 0).then_some(tolerance),
@@ -500,7 +514,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     const F: &str = "fmi2SerializedFMUstateSize";
     guarded(c, F, allowed::FMU_STATE, String::new, |_| {
         let s = saved_state(FMUstate, F)?;
@@ -520,19 +538,25 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> fmi2Status {
     const F: &str = "fmi2SerializeFMUstate";
-    guarded(c, F, allowed::FMU_STATE, || format!("size = {size}"), |_| {
-        let s = saved_state(FMUstate, F)?;
-        let bytes = serialize::serialize(s);
-        if size < bytes.len() {
-            return Err(FmiError::BadArgument(format!(
-                "{F}: buffer of {size} bytes is too small, {} needed (fmi2SerializedFMUstateSize)",
-                bytes.len()
-            )));
-        }
-        let out = slice_mut(serializedState as *mut u8, bytes.len(), F, "serializedState")?;
-        out.copy_from_slice(&bytes);
-        Ok(Status::Ok)
-    })
+    guarded(
+        c,
+        F,
+        allowed::FMU_STATE,
+        || format!("size = {size}"),
+        |_| {
+            let s = saved_state(FMUstate, F)?;
+            let bytes = serialize::serialize(s);
+            if size < bytes.len() {
+                return Err(FmiError::BadArgument(format!(
+                    "{F}: buffer of {size} bytes is too small, {} needed (fmi2SerializedFMUstateSize)",
+                    bytes.len()
+                )));
+            }
+            let out = slice_mut(serializedState as *mut u8, bytes.len(), F, "serializedState")?;
+            out.copy_from_slice(&bytes);
+            Ok(Status::Ok)
+        },
+    )
 }
 
 #[no_mangle]
@@ -543,18 +567,24 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     const F: &str = "fmi2DeSerializeFMUstate";
-    guarded(c, F, allowed::FMU_STATE, || format!("size = {size}"), |_| {
-        if FMUstate.is_null() {
-            return Err(FmiError::NullPointer { func: F, arg: "FMUstate" });
-        }
-        if serializedState.is_null() {
-            return Err(FmiError::NullPointer { func: F, arg: "serializedState" });
-        }
-        let bytes = std::slice::from_raw_parts(serializedState as *const u8, size);
-        let st = serialize::deserialize(bytes)?;
-        store_state(FMUstate, st);
-        Ok(Status::Ok)
-    })
+    guarded(
+        c,
+        F,
+        allowed::FMU_STATE,
+        || format!("size = {size}"),
+        |_| {
+            if FMUstate.is_null() {
+                return Err(FmiError::NullPointer { func: F, arg: "FMUstate" });
+            }
+            if serializedState.is_null() {
+                return Err(FmiError::NullPointer { func: F, arg: "serializedState" });
+            }
+            let bytes = std::slice::from_raw_parts(serializedState as *const u8, size);
+            let st = serialize::deserialize(bytes)?;
+            store_state(FMUstate, st);
+            Ok(Status::Ok)
+        },
+    )
 }
 
 #[no_mangle]
@@ -568,15 +598,21 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     const F: &str = "fmi2GetDirectionalDerivative";
-    guarded(c, F, allowed::DIRECTIONAL_DERIVATIVE, || format!("nUnknown = {nUnknown}, nKnown = {nKnown}"), |i| {
-        let unknowns = slice(vUnknown_ref, nUnknown, F, "vUnknown_ref")?;
-        let knowns = slice(vKnown_ref, nKnown, F, "vKnown_ref")?;
-        let dv = slice(dvKnown, nKnown, F, "dvKnown")?;
-        let out = slice_mut(dvUnknown, nUnknown, F, "dvUnknown")?;
-        let vals = i.directional_derivative(unknowns, knowns, dv)?;
-        out.copy_from_slice(&vals);
-        Ok(Status::Ok)
-    })
+    guarded(
+        c,
+        F,
+        allowed::DIRECTIONAL_DERIVATIVE,
+        || format!("nUnknown = {nUnknown}, nKnown = {nKnown}"),
+        |i| {
+            let unknowns = slice(vUnknown_ref, nUnknown, F, "vUnknown_ref")?;
+            let knowns = slice(vKnown_ref, nKnown, F, "vKnown_ref")?;
+            let dv = slice(dvKnown, nKnown, F, "dvKnown")?;
+            let out = slice_mut(dvUnknown, nUnknown, F, "dvUnknown")?;
+            let vals = i.directional_derivative(unknowns, knowns, dv)?;
+            out.copy_from_slice(&vals);
+            Ok(Status::Ok)
+        },
+    )
 }
 
 // ================================================================================================
@@ -592,12 +628,18 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     value: *const fmi2Real,
 ) -> fmi2Status {
     const F: &str = "fmi2SetRealInputDerivatives";
-    guarded(c, F, allowed::SET_INPUT_DERIVATIVES, || format!("nvr = {nvr}"), |i| {
-        let vrs = slice(vr, nvr, F, "vr")?;
-        let orders = slice(order, nvr, F, "order")?;
-        let vals = slice(value, nvr, F, "value")?;
-        i.set_input_derivatives(vrs, orders, vals)
-    })
+    guarded(
+        c,
+        F,
+        allowed::SET_INPUT_DERIVATIVES,
+        || format!("nvr = {nvr}"),
+        |i| {
+            let vrs = slice(vr, nvr, F, "vr")?;
+            let orders = slice(order, nvr, F, "order")?;
+            let vals = slice(value, nvr, F, "value")?;
+            i.set_input_derivatives(vrs, orders, vals)
+        },
+    )
 }
 
 #[no_mangle]
@@ -609,14 +651,20 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     value: *mut fmi2Real,
 ) -> fmi2Status {
     const F: &str = "fmi2GetRealOutputDerivatives";
-    guarded(c, F, allowed::GET_OUTPUT_DERIVATIVES, || format!("nvr = {nvr}"), |i| {
-        let vrs = slice(vr, nvr, F, "vr")?;
-        let orders = slice(order, nvr, F, "order")?;
-        let out = slice_mut(value, nvr, F, "value")?;
-        let vals = i.get_output_derivatives(vrs, orders)?;
-        out.copy_from_slice(&vals);
-        Ok(Status::Ok)
-    })
+    guarded(
+        c,
+        F,
+        allowed::GET_OUTPUT_DERIVATIVES,
+        || format!("nvr = {nvr}"),
+        |i| {
+            let vrs = slice(vr, nvr, F, "vr")?;
+            let orders = slice(order, nvr, F, "order")?;
+            let out = slice_mut(value, nvr, F, "value")?;
+            let vals = i.get_output_derivatives(vrs, orders)?;
+            out.copy_from_slice(&vals);
+            Ok(Status::Ok)
+        },
+    )
 }
 
 #[no_mangle]
@@ -630,7 +678,9 @@ pub unsafe extern "C" fn fmi2DoStep(
         c,
         "fmi2DoStep",
         allowed::DO_STEP,
-        || format!("currentCommunicationPoint = {currentCommunicationPoint}, communicationStepSize = {communicationStepSize}"),
+        || {
+            format!("currentCommunicationPoint = {currentCommunicationPoint}, communicationStepSize = {communicationStepSize}")
+        },
         |i| i.do_step(currentCommunicationPoint, communicationStepSize),
     )
 }
@@ -667,19 +717,25 @@ unsafe fn get_status<T>(
     value: *mut T,
     answer: impl FnOnce(&Instance, &'static str) -> FmiResult<Option<T>>,
 ) -> fmi2Status {
-    guarded(c, func, allowed::GET_STATUS, || format!("s = {s}"), |i| {
-        let kind = status_kind_name(s)?;
-        if value.is_null() {
-            return Err(FmiError::NullPointer { func, arg: "value" });
-        }
-        match answer(i, kind)? {
-            Some(v) => {
-                *value = v;
-                Ok(Status::Ok)
+    guarded(
+        c,
+        func,
+        allowed::GET_STATUS,
+        || format!("s = {s}"),
+        |i| {
+            let kind = status_kind_name(s)?;
+            if value.is_null() {
+                return Err(FmiError::NullPointer { func, arg: "value" });
             }
-            None => Err(unavailable(func, kind)),
-        }
-    })
+            match answer(i, kind)? {
+                Some(v) => {
+                    *value = v;
+                    Ok(Status::Ok)
+                }
+                None => Err(unavailable(func, kind)),
+            }
+        },
+    )
 }
 
 #[no_mangle]
@@ -702,18 +758,30 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     get_status(c, "fmi2GetIntegerStatus", s, value, |_, _| Ok(None))
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     // The slave never asks to end the simulation.
     get_status(c, "fmi2GetBooleanStatus", s, value, |_, _| Ok((s == sys::fmi2StatusKind_fmi2Terminated).then_some(0)))
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     get_status(c, "fmi2GetStringStatus", s, value, |_, _| Ok(None))
 }
 
@@ -813,14 +881,20 @@ unsafe fn get_vector<const N: usize>(
     n: usize,
     get: impl FnOnce(&Instance, usize) -> FmiResult<[f64; N]>,
 ) -> fmi2Status {
-    guarded(c, func, mask, || format!("{} = {n}", if arg == "eventIndicators" { "ni" } else { "nx" }), |i| {
-        if out.is_null() {
-            return Err(FmiError::NullPointer { func, arg });
-        }
-        let vals = get(i, n)?;
-        std::slice::from_raw_parts_mut(out, n).copy_from_slice(&vals);
-        Ok(Status::Ok)
-    })
+    guarded(
+        c,
+        func,
+        mask,
+        || format!("{} = {n}", if arg == "eventIndicators" { "ni" } else { "nx" }),
+        |i| {
+            if out.is_null() {
+                return Err(FmiError::NullPointer { func, arg });
+            }
+            let vals = get(i, n)?;
+            std::slice::from_raw_parts_mut(out, n).copy_from_slice(&vals);
+            Ok(Status::Ok)
+        },
+    )
 }
 
 #[no_mangle]
@@ -831,10 +905,20 @@ pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut 
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, eventIndicators: *mut fmi2Real, ni: usize) -> fmi2Status {
-    get_vector(c, "fmi2GetEventIndicators", allowed::GET_EVENT_INDICATORS, "eventIndicators", eventIndicators, ni, |i, n| {
-        i.get_event_indicators(n)
-    })
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: fmi2Component,
+    eventIndicators: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    get_vector(
+        c,
+        "fmi2GetEventIndicators",
+        allowed::GET_EVENT_INDICATORS,
+        "eventIndicators",
+        eventIndicators,
+        ni,
+        |i, n| i.get_event_indicators(n),
+    )
 }
 
 #[no_mangle]
@@ -845,7 +929,11 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2R
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
     get_vector(c, "fmi2GetNominalsOfContinuousStates", allowed::GET_NOMINALS, "x_nominal", x_nominal, nx, |i, n| {
         i.get_nominals(n)
     })

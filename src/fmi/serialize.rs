@@ -256,7 +256,12 @@ impl<'a> R<'a> {
             zeno_streak: self.u32()?,
             zeno_hold: self.bool("zeno_hold")?,
             last_event_t: self.f64()?,
-            counters: Counters { steps: self.u64()?, rejected: self.u64()?, rhs_evals: self.u64()?, events: self.u64()? },
+            counters: Counters {
+                steps: self.u64()?,
+                rejected: self.u64()?,
+                rhs_evals: self.u64()?,
+                events: self.u64()?,
+            },
         })
     }
 }
@@ -297,7 +302,11 @@ pub fn serialize(s: &SavedState) -> Vec<u8> {
 /// Parse and check bytes made by [`serialize`].
 pub fn deserialize(b: &[u8]) -> FmiResult<SavedState> {
     if b.len() < HEADER + TRAILER {
-        return Err(bad(format!("{} bytes is shorter than the {}-byte header and checksum", b.len(), HEADER + TRAILER)));
+        return Err(bad(format!(
+            "{} bytes is shorter than the {}-byte header and checksum",
+            b.len(),
+            HEADER + TRAILER
+        )));
     }
     if b[..8] != MAGIC {
         return Err(bad("wrong magic number (not a HydraulicActuator FMU state)"));
@@ -325,7 +334,8 @@ pub fn deserialize(b: &[u8]) -> FmiResult<SavedState> {
         .ok_or_else(|| bad(format!("phase {phase_byte} is not a state an FMU state can be saved in")))?;
     let interface = if version >= 2 {
         let b = r.u8()?;
-        Interface::from_u8(b).ok_or_else(|| bad(format!("interface {b} is neither 1 (Co-Simulation) nor 2 (Model Exchange)")))?
+        Interface::from_u8(b)
+            .ok_or_else(|| bad(format!("interface {b} is neither 1 (Co-Simulation) nor 2 (Model Exchange)")))?
     } else {
         Interface::CoSimulation
     };

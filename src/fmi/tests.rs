@@ -33,7 +33,12 @@ unsafe extern "C" fn rust_logger(
 fn logger() -> sys::fmi2CallbackLogger {
     type Fixed = unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, *const c_char);
     // SAFETY: see rust_logger.
-    unsafe { Some(std::mem::transmute::<Fixed, unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...)>(rust_logger)) }
+    unsafe {
+        Some(std::mem::transmute::<
+            Fixed,
+            unsafe extern "C" fn(*mut c_void, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+        >(rust_logger))
+    }
 }
 
 struct Fmu {
@@ -316,7 +321,10 @@ fn time_drift_stop_time_and_step_size() {
     let f = Fmu::new();
     f.init(2.0, Some(2.01));
     assert_eq!(f.step(2.0, 0.01), OK, "a step exactly to stopTime is fine");
-    assert!((f.inst().model.as_ref().unwrap().time() - 0.01).abs() < 1e-15, "model time starts at 0 (offset startTime)");
+    assert!(
+        (f.inst().model.as_ref().unwrap().time() - 0.01).abs() < 1e-15,
+        "model time starts at 0 (offset startTime)"
+    );
 }
 
 // ---- values -----------------------------------------------------------------------------------
@@ -422,10 +430,7 @@ fn input_and_output_derivatives() {
         let mut d = [0.0; 2];
         assert_eq!(fmi2GetRealOutputDerivatives(f.c, [vr::X, vr::V].as_ptr(), 2, [1, 1].as_ptr(), d.as_mut_ptr()), OK);
         assert_eq!(d[0], f.real(vr::V));
-        assert_eq!(
-            fmi2GetRealOutputDerivatives(f.c, [vr::X].as_ptr(), 1, [2].as_ptr(), d.as_mut_ptr()),
-            ERROR
-        );
+        assert_eq!(fmi2GetRealOutputDerivatives(f.c, [vr::X].as_ptr(), 1, [2].as_ptr(), d.as_mut_ptr()), ERROR);
         assert!(f.last_error().contains("order 2"), "{}", f.last_error());
     }
     let f = Fmu::new();
@@ -639,7 +644,12 @@ fn divergence_warning_for_the_linearized_law_with_negative_damping() {
         let w = warnings(&f);
         assert_eq!(w.len(), 1, "{w:?}");
         assert_eq!(w[0].0, WARNING);
-        assert!(w[0].2.starts_with("fmi2ExitInitializationMode: friction_model 3") && w[0].2.contains("grows without bound"), "{}", w[0].2);
+        assert!(
+            w[0].2.starts_with("fmi2ExitInitializationMode: friction_model 3")
+                && w[0].2.contains("grows without bound"),
+            "{}",
+            w[0].2
+        );
         assert_eq!(f.phase(), if me { Phase::EventMode } else { Phase::StepComplete });
     }
     // Law 2 with the same lag: stick-slip, no warning.
@@ -853,7 +863,8 @@ fn me_integrate(f: &Fmu, t0: f64, t1: f64, h: f64) -> (f64, usize) {
         f.ders()
     };
     let rk4 = |t: f64, x: [f64; 4], h: f64| {
-        let add = |a: [f64; 4], b: [f64; 4], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2], a[3] + s * b[3]];
+        let add =
+            |a: [f64; 4], b: [f64; 4], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2], a[3] + s * b[3]];
         let k1 = deriv(t, x);
         let k2 = deriv(t + h / 2.0, add(x, k1, h / 2.0));
         let k3 = deriv(t + h / 2.0, add(x, k2, h / 2.0));
@@ -948,14 +959,24 @@ fn me_illegal_calls_and_arguments() {
     unsafe {
         // ME functions before initialization
         assert_eq!(fmi2GetDerivatives(f.c, x.as_mut_ptr(), 4), ERROR);
-        assert!(f.last_error().contains("fmi2GetDerivatives is not allowed in state instantiated (FMI 2.0 Model Exchange"), "{}", f.last_error());
+        assert!(
+            f.last_error().contains("fmi2GetDerivatives is not allowed in state instantiated (FMI 2.0 Model Exchange"),
+            "{}",
+            f.last_error()
+        );
         assert_eq!(fmi2Reset(f.c), OK);
         assert_eq!(fmi2SetTime(f.c, 0.0), ERROR);
         assert_eq!(fmi2Reset(f.c), OK);
         // Co-Simulation functions on an ME instance, and vice versa
         f.me_init(&[], &[]);
         assert_eq!(fmi2DoStep(f.c, 0.0, 1e-3, 1), ERROR);
-        assert!(f.last_error().contains("fmi2DoStep is a Co-Simulation function, but this instance was instantiated for Model Exchange"), "{}", f.last_error());
+        assert!(
+            f.last_error().contains(
+                "fmi2DoStep is a Co-Simulation function, but this instance was instantiated for Model Exchange"
+            ),
+            "{}",
+            f.last_error()
+        );
     }
     let cs = Fmu::new();
     cs.init(0.0, None);
@@ -1062,7 +1083,10 @@ fn me_velocity_zero_sticks_or_reverses_once() {
         let (_, events) = me_integrate(&f, 0.0, 0.2, 1e-4);
         let ev = f.events();
         assert!(events >= 1 && ev.len() == events, "{ev:?}");
-        assert!(ev[0].contains("velocity zero crossing") && ev[0].contains(&format!("mode 1 -> {mode_after}")), "{ev:?}");
+        assert!(
+            ev[0].contains("velocity zero crossing") && ev[0].contains(&format!("mode 1 -> {mode_after}")),
+            "{ev:?}"
+        );
         if mode_after == 0 {
             assert_eq!(events, 1);
             assert_eq!(f.states()[1], 0.0);
@@ -1110,7 +1134,16 @@ fn me_directional_derivatives_match_finite_differences() {
         let f = Fmu::me();
         let v0 = st[1];
         f.me_init(
-            &[(vr::P_S, p_s), (vr::X0, x0), (vr::V0, v0), (vr::P1_0, st[2]), (vr::P2_0, st[3]), (vr::K_O, 300.0), (vr::C, 5.0), (vr::F_EXT, -3.0)],
+            &[
+                (vr::P_S, p_s),
+                (vr::X0, x0),
+                (vr::V0, v0),
+                (vr::P1_0, st[2]),
+                (vr::P2_0, st[3]),
+                (vr::K_O, 300.0),
+                (vr::C, 5.0),
+                (vr::F_EXT, -3.0),
+            ],
             &[(vr::COMPRESSIBLE, compressible)],
         );
         assert_eq!(f.set_states(st), OK);
@@ -1143,7 +1176,13 @@ fn me_directional_derivatives_match_finite_differences() {
             for (i, &o) in outs.iter().enumerate() {
                 let fd = (fp[i] - fm[i]) / (2.0 * h);
                 let tol = 1e-6 * (fd.abs() + dd[i].abs()) + 1e-9;
-                assert!((fd - dd[i]).abs() <= tol, "{label} (mode {mode}): d {}/d {} = {} vs fd {fd}", crate::variables::by_vr(o).unwrap().name, crate::variables::by_vr(known).unwrap().name, dd[i]);
+                assert!(
+                    (fd - dd[i]).abs() <= tol,
+                    "{label} (mode {mode}): d {}/d {} = {} vs fd {fd}",
+                    crate::variables::by_vr(o).unwrap().name,
+                    crate::variables::by_vr(known).unwrap().name,
+                    dd[i]
+                );
             }
         }
         // several knowns at once: the sum of the single seeds
@@ -1166,7 +1205,11 @@ fn directional_derivative_references_are_checked() {
     let f = Fmu::me();
     f.me_init(&[(vr::P_S, 6.9e4)], &[]);
     assert_eq!(f.dd(&[vr::P_S], &[vr::X], &[1.0]).0, ERROR);
-    assert!(f.last_error().contains("unknown p_s (vr 0) is neither a real output nor a state derivative"), "{}", f.last_error());
+    assert!(
+        f.last_error().contains("unknown p_s (vr 0) is neither a real output nor a state derivative"),
+        "{}",
+        f.last_error()
+    );
     let f = Fmu::me();
     f.me_init(&[(vr::P_S, 6.9e4)], &[]);
     assert_eq!(f.dd(&[vr::V], &[vr::M], &[1.0]).0, ERROR);
@@ -1191,7 +1234,11 @@ fn directional_derivative_references_are_checked() {
     assert!((d[0] - (1.0 - p.r1 * p.g_l / p.alpha)).abs() < 1e-12, "{d:?}");
     assert!(d[2] > 0.0);
     assert_eq!(cs.dd(&[vr::V], &[vr::X], &[1.0]).0, ERROR);
-    assert!(cs.last_error().contains("known x (vr 100) is not an input (Co-Simulation instance)"), "{}", cs.last_error());
+    assert!(
+        cs.last_error().contains("known x (vr 100) is not an input (Co-Simulation instance)"),
+        "{}",
+        cs.last_error()
+    );
     // in initialization mode too
     let f = Fmu::me();
     unsafe {
@@ -1223,7 +1270,12 @@ fn me_fmu_state_round_trips_and_is_not_cross_restored() {
     // not into a Co-Simulation instance
     let cs = Fmu::new();
     assert_eq!(cs.load_bytes(&bytes), ERROR);
-    assert!(cs.last_error().contains("saved by a Model Exchange instance and cannot be restored into a Co-Simulation instance"), "{}", cs.last_error());
+    assert!(
+        cs.last_error()
+            .contains("saved by a Model Exchange instance and cannot be restored into a Co-Simulation instance"),
+        "{}",
+        cs.last_error()
+    );
 }
 
 #[test]

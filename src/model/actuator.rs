@@ -18,8 +18,8 @@ use nalgebra::{SMatrix, SVector};
 use super::analysis::{linear, Linear};
 use super::params::{ParamError, Params, Resolved, PRESSURE_ATOL_SCALE};
 use super::physics::{
-    decide_from_rest, dp_of, evaluate, f_net, indicators, jacobian, Discrete, EventKind, InputTrack, Inputs,
-    Outputs, State, N_INDICATORS,
+    decide_from_rest, dp_of, evaluate, f_net, indicators, jacobian, Discrete, EventKind, InputTrack, Inputs, Outputs,
+    State, N_INDICATORS,
 };
 use crate::solver::{Dopri5, Exprb32, Integrator, OdeSystem, Rodas4, StepError, Tolerances};
 
@@ -143,13 +143,25 @@ pub struct Counters {
 pub enum ModelError {
     Param(ParamError),
     /// An input (or input derivative) was NaN or infinite.
-    NonFiniteInput { name: &'static str, value: f64 },
+    NonFiniteInput {
+        name: &'static str,
+        value: f64,
+    },
     /// The target time is NaN, infinite, or before the current time.
-    BadTime { now: f64, target: f64 },
+    BadTime {
+        now: f64,
+        target: f64,
+    },
     /// The step cap of one call was reached.
-    StepLimit { t: f64, steps: u64 },
+    StepLimit {
+        t: f64,
+        steps: u64,
+    },
     /// The integrator failed.
-    Solver { t: f64, error: StepError },
+    Solver {
+        t: f64,
+        error: StepError,
+    },
 }
 
 impl core::fmt::Display for ModelError {
@@ -428,7 +440,11 @@ impl Actuator {
         let pr = &self.params;
         self.st = State { x: pr.x0, v: pr.v0, p1: pr.p1_0, p2: pr.p2_0 };
         let stop = if self.p.end_stops && pr.x0.abs() >= 0.5 * self.p.stroke {
-            if pr.x0 > 0.0 { 1 } else { -1 }
+            if pr.x0 > 0.0 {
+                1
+            } else {
+                -1
+            }
         } else {
             0
         };
@@ -442,7 +458,8 @@ impl Actuator {
 
     /// Back to the state `new` produced (time 0, initial state, zero inputs), keeping parameters.
     pub fn reset(&mut self) {
-        *self = Actuator { max_steps: self.max_steps, ..Actuator::new(self.params).expect("parameters were validated") };
+        *self =
+            Actuator { max_steps: self.max_steps, ..Actuator::new(self.params).expect("parameters were validated") };
     }
 
     /// Replace the parameters (validated first; nothing changes on error). The mode is re-decided
@@ -573,7 +590,18 @@ impl Actuator {
                 let t_max = rodas_until.min(t_end);
                 // RODAS restarts with an automatic first step, which follows the pressure transient
                 // that a held input's jump starts.
-                let r = step_mode(&mut self.rodas, &self.p, self.disc, &self.inputs, self.st, self.t, t_max, restart, 0.0, self.zeno_hold);
+                let r = step_mode(
+                    &mut self.rodas,
+                    &self.p,
+                    self.disc,
+                    &self.inputs,
+                    self.st,
+                    self.t,
+                    t_max,
+                    restart,
+                    0.0,
+                    self.zeno_hold,
+                );
                 let after = self.rodas.stats();
                 self.count(before, after);
                 r
@@ -584,7 +612,18 @@ impl Actuator {
                 // After an input change the first step starts in the pressure transient, whose
                 // interplay with the slowly varying volumes limits it: try the step that followed
                 // the previous change, not the last (long) one.
-                let r = step_mode(&mut self.exprb, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, self.first_hint, self.zeno_hold);
+                let r = step_mode(
+                    &mut self.exprb,
+                    &self.p,
+                    self.disc,
+                    &self.inputs,
+                    self.st,
+                    self.t,
+                    t_end,
+                    restart,
+                    self.first_hint,
+                    self.zeno_hold,
+                );
                 if restart == Restart::Yes && r.is_ok() {
                     self.first_hint = self.exprb.step_hint();
                 }
@@ -594,7 +633,18 @@ impl Actuator {
             } else {
                 let before = self.dopri.stats();
                 let hint = self.dopri.step_hint();
-                let r = step_mode(&mut self.dopri, &self.p, self.disc, &self.inputs, self.st, self.t, t_end, restart, hint, self.zeno_hold);
+                let r = step_mode(
+                    &mut self.dopri,
+                    &self.p,
+                    self.disc,
+                    &self.inputs,
+                    self.st,
+                    self.t,
+                    t_end,
+                    restart,
+                    hint,
+                    self.zeno_hold,
+                );
                 let after = self.dopri.stats();
                 self.count(before, after);
                 r
@@ -740,7 +790,11 @@ impl Actuator {
 
     /// Number of continuous states: 2 (x, v) or 4 (x, v, p1, p2).
     pub fn n_states(&self) -> usize {
-        if self.p.compressible { 4 } else { 2 }
+        if self.p.compressible {
+            4
+        } else {
+            2
+        }
     }
     /// Time derivative of the full state vector (x, v, p1, p2) in the current mode.
     pub fn derivatives(&self) -> State {
@@ -868,7 +922,11 @@ impl Actuator {
     /// Directional derivative of (ME state derivatives, real outputs) along a seed over
     /// (ME states, inputs), exact (forward-mode differentiation of the same physics), in the
     /// current mode. Outputs in the order x, v, a, p1, p2, q1, q2, q_L, F_T, F_e, F_s, F_p.
-    pub fn directional_derivative(&self, seed_states: [f64; ME_STATES], seed_inputs: Inputs) -> ([f64; ME_STATES], [f64; 12]) {
+    pub fn directional_derivative(
+        &self,
+        seed_states: [f64; ME_STATES],
+        seed_inputs: Inputs,
+    ) -> ([f64; ME_STATES], [f64; 12]) {
         super::physics::directional(&self.p, &self.disc, &self.st, &self.inputs.at(self.t), seed_states, seed_inputs)
     }
 
@@ -957,7 +1015,11 @@ mod tests {
                 a.advance(0.04).unwrap();
                 // The slope starts 10 ms before the check, so the pressure ramp has settled and the
                 // difference quotient is not dominated by a second derivative.
-                a.set_inputs(Inputs { p_s: a.inputs().p_s, ..Default::default() }, Inputs { p_s: slope, ..Default::default() }).unwrap();
+                a.set_inputs(
+                    Inputs { p_s: a.inputs().p_s, ..Default::default() },
+                    Inputs { p_s: slope, ..Default::default() },
+                )
+                .unwrap();
                 a.advance(0.05).unwrap();
                 let mode = a.outputs().mode;
                 let (o0, d) = (a.outputs().reals(), a.output_derivatives().reals());
@@ -968,7 +1030,11 @@ mod tests {
                 let o1 = b.outputs().reals();
                 for i in 0..12 {
                     let fd = (o1[i] - o0[i]) / h;
-                    assert!((fd - d[i]).abs() <= 1e-3 * (d[i].abs() + fd.abs()) + 1e-9 * (1.0 + o0[i].abs()), "compressible={compressible} mode={mode} output {i}: {} vs difference {fd}", d[i]);
+                    assert!(
+                        (fd - d[i]).abs() <= 1e-3 * (d[i].abs() + fd.abs()) + 1e-9 * (1.0 + o0[i].abs()),
+                        "compressible={compressible} mode={mode} output {i}: {} vs difference {fd}",
+                        d[i]
+                    );
                 }
             }
         }

@@ -89,7 +89,11 @@ mod tests {
         assert_eq!(divergence_warning(&Params { xi: 11.0, ..base }.resolve().unwrap()), None);
         // The same lag with another law is stick-slip, not divergence.
         for law in [1, 2, 4, 5, 6] {
-            assert_eq!(divergence_warning(&Params { friction_model: law, xi: 12.0, ..base }.resolve().unwrap()), None, "law {law}");
+            assert_eq!(
+                divergence_warning(&Params { friction_model: law, xi: 12.0, ..base }.resolve().unwrap()),
+                None,
+                "law {law}"
+            );
         }
     }
 

@@ -13,4 +13,4 @@ pub mod physics;
 pub use actuator::{Actuator, Counters, Event, EventCause, EventLog, ModelError, Report, Snapshot};
 pub use analysis::{linear, Linear};
 pub use params::{geometry, FrictionModel, ParamError, Params, Resolved};
-pub use physics::{Discrete, Inputs, InputTrack, Outputs, State};
+pub use physics::{Discrete, InputTrack, Inputs, Outputs, State};

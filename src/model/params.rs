@@ -281,9 +281,8 @@ impl Params {
                 return Err(err(name, value, "must be finite"));
             }
         }
-        let law = FrictionModel::from_index(self.friction_model).ok_or_else(|| {
-            err("friction_model", self.friction_model as f64, "must be an integer in 1..=6")
-        })?;
+        let law = FrictionModel::from_index(self.friction_model)
+            .ok_or_else(|| err("friction_model", self.friction_model as f64, "must be an integer in 1..=6"))?;
         let (a_p, delta, gamma, g_l) = if self.use_geometry {
             if !(self.r_i > 0.0) {
                 return Err(err("R_i", self.r_i, "must be > 0 when use_geometry is on"));
@@ -443,19 +442,97 @@ mod tests {
             ("rtol", broken(|p| p.rtol = 0.0)),
             ("rtol", broken(|p| p.rtol = 1.5)),
             ("atol", broken(|p| p.atol = 0.0)),
-            ("R1", broken(|p| { p.compressible = true; p.r1 = 0.0 })),
-            ("R2", broken(|p| { p.compressible = true; p.r2 = 0.0 })),
-            ("beta_e", broken(|p| { p.compressible = true; p.beta_e = 0.0 })),
-            ("stroke", broken(|p| { p.compressible = true; p.stroke = 0.0 })),
-            ("V_dead", broken(|p| { p.compressible = true; p.v_dead = 0.0 })),
-            ("stroke", broken(|p| { p.end_stops = true; p.stroke = -0.1 })),
-            ("x0", broken(|p| { p.end_stops = true; p.x0 = 0.11 })),
-            ("x0", broken(|p| { p.compressible = true; p.x0 = -0.2 })),
-            ("R_i", broken(|p| { p.use_geometry = true; p.r_i = 0.0 })),
-            ("k", broken(|p| { p.use_geometry = true; p.k = 1.0 })),
-            ("k", broken(|p| { p.use_geometry = true; p.k = 0.0 })),
-            ("L", broken(|p| { p.use_geometry = true; p.l = -1.0 })),
-            ("mu_oil", broken(|p| { p.use_geometry = true; p.mu_oil = 0.0 })),
+            (
+                "R1",
+                broken(|p| {
+                    p.compressible = true;
+                    p.r1 = 0.0
+                }),
+            ),
+            (
+                "R2",
+                broken(|p| {
+                    p.compressible = true;
+                    p.r2 = 0.0
+                }),
+            ),
+            (
+                "beta_e",
+                broken(|p| {
+                    p.compressible = true;
+                    p.beta_e = 0.0
+                }),
+            ),
+            (
+                "stroke",
+                broken(|p| {
+                    p.compressible = true;
+                    p.stroke = 0.0
+                }),
+            ),
+            (
+                "V_dead",
+                broken(|p| {
+                    p.compressible = true;
+                    p.v_dead = 0.0
+                }),
+            ),
+            (
+                "stroke",
+                broken(|p| {
+                    p.end_stops = true;
+                    p.stroke = -0.1
+                }),
+            ),
+            (
+                "x0",
+                broken(|p| {
+                    p.end_stops = true;
+                    p.x0 = 0.11
+                }),
+            ),
+            (
+                "x0",
+                broken(|p| {
+                    p.compressible = true;
+                    p.x0 = -0.2
+                }),
+            ),
+            (
+                "R_i",
+                broken(|p| {
+                    p.use_geometry = true;
+                    p.r_i = 0.0
+                }),
+            ),
+            (
+                "k",
+                broken(|p| {
+                    p.use_geometry = true;
+                    p.k = 1.0
+                }),
+            ),
+            (
+                "k",
+                broken(|p| {
+                    p.use_geometry = true;
+                    p.k = 0.0
+                }),
+            ),
+            (
+                "L",
+                broken(|p| {
+                    p.use_geometry = true;
+                    p.l = -1.0
+                }),
+            ),
+            (
+                "mu_oil",
+                broken(|p| {
+                    p.use_geometry = true;
+                    p.mu_oil = 0.0
+                }),
+            ),
         ];
         for (name, e) in cases {
             assert_eq!(e.name, name, "{e}");

@@ -456,17 +456,33 @@ mod tests {
                         let mut sm = st;
                         let h = scale[k] * 1e-4;
                         match k {
-                            0 => { sp.x += h; sm.x -= h }
-                            1 => { sp.v += h; sm.v -= h }
-                            2 => { sp.p1 += h; sm.p1 -= h }
-                            _ => { sp.p2 += h; sm.p2 -= h }
+                            0 => {
+                                sp.x += h;
+                                sm.x -= h
+                            }
+                            1 => {
+                                sp.v += h;
+                                sm.v -= h
+                            }
+                            2 => {
+                                sp.p1 += h;
+                                sm.p1 -= h
+                            }
+                            _ => {
+                                sp.p2 += h;
+                                sm.p2 -= h
+                            }
                         }
                         let fp = state_vec(&evaluate(&p, &d, &sp, &u).1);
                         let fm = state_vec(&evaluate(&p, &d, &sm, &u).1);
                         for i in 0..n {
                             let fd = (fp[i] - fm[i]) / (2.0 * h);
                             let tol = 1e-6 * (fd.abs() + j[i][k].abs()) + 1e-9 * f0[i].abs().max(1.0);
-                            assert!((fd - j[i][k]).abs() <= tol, "c={compressible} law={law} mode={mode} J[{i}][{k}] = {} fd {fd}", j[i][k]);
+                            assert!(
+                                (fd - j[i][k]).abs() <= tol,
+                                "c={compressible} law={law} mode={mode} J[{i}][{k}] = {} fd {fd}",
+                                j[i][k]
+                            );
                         }
                     }
                     // time derivative through the inputs
@@ -477,7 +493,11 @@ mod tests {
                     let fm = state_vec(&evaluate(&p, &d, &st, &um).1);
                     for i in 0..n {
                         let fd = (fp[i] - fm[i]) / (2.0 * h);
-                        assert!((fd - ft[i]).abs() <= 1e-6 * (fd.abs() + 1.0), "c={compressible} law={law} df/dt[{i}] = {} fd {fd}", ft[i]);
+                        assert!(
+                            (fd - ft[i]).abs() <= 1e-6 * (fd.abs() + 1.0),
+                            "c={compressible} law={law} df/dt[{i}] = {} fd {fd}",
+                            ft[i]
+                        );
                     }
                 }
             }
@@ -509,25 +529,47 @@ mod tests {
                         let (dder, dout) = directional(&p, &d, &st, &u, ss, si);
                         if k < n {
                             for i in 0..n {
-                                assert!((dder[i] - j[i][k]).abs() <= 1e-12 * (1.0 + j[i][k].abs()), "c={compressible} law={law} mode={mode} d der[{i}]/d state[{k}] {} vs J {}", dder[i], j[i][k]);
+                                assert!(
+                                    (dder[i] - j[i][k]).abs() <= 1e-12 * (1.0 + j[i][k].abs()),
+                                    "c={compressible} law={law} mode={mode} d der[{i}]/d state[{k}] {} vs J {}",
+                                    dder[i],
+                                    j[i][k]
+                                );
                             }
                         }
                         // central differences of the outputs and derivatives
                         let h = [1e-6, 1e-6, 1e-2, 1e-2, 1e-2, 1e-2, 1e-5][k];
                         let shift = |sg: f64| {
-                            let st2 = State { x: st.x + sg * h * ss[0], v: st.v + sg * h * ss[1], p1: st.p1 + sg * h * ss[2], p2: st.p2 + sg * h * ss[3] };
-                            let u2 = Inputs { p_s: u.p_s + sg * h * si.p_s, p_o: u.p_o + sg * h * si.p_o, f_ext: u.f_ext + sg * h * si.f_ext };
+                            let st2 = State {
+                                x: st.x + sg * h * ss[0],
+                                v: st.v + sg * h * ss[1],
+                                p1: st.p1 + sg * h * ss[2],
+                                p2: st.p2 + sg * h * ss[3],
+                            };
+                            let u2 = Inputs {
+                                p_s: u.p_s + sg * h * si.p_s,
+                                p_o: u.p_o + sg * h * si.p_o,
+                                f_ext: u.f_ext + sg * h * si.f_ext,
+                            };
                             let (o, der) = evaluate(&p, &d, &st2, &u2);
                             (o.reals(), [der.x, der.v, der.p1, der.p2])
                         };
                         let ((op, dp_), (om, dm)) = (shift(1.0), shift(-1.0));
                         for i in 0..12 {
                             let fd = (op[i] - om[i]) / (2.0 * h);
-                            assert!((fd - dout[i]).abs() <= 1e-6 * (fd.abs() + dout[i].abs()) + 1e-9, "c={compressible} law={law} mode={mode} seed {k} output {i}: {} vs fd {fd}", dout[i]);
+                            assert!(
+                                (fd - dout[i]).abs() <= 1e-6 * (fd.abs() + dout[i].abs()) + 1e-9,
+                                "c={compressible} law={law} mode={mode} seed {k} output {i}: {} vs fd {fd}",
+                                dout[i]
+                            );
                         }
                         for i in 0..4 {
                             let fd = (dp_[i] - dm[i]) / (2.0 * h);
-                            assert!((fd - dder[i]).abs() <= 1e-6 * (fd.abs() + dder[i].abs()) + 1e-9, "c={compressible} law={law} mode={mode} seed {k} der {i}: {} vs fd {fd}", dder[i]);
+                            assert!(
+                                (fd - dder[i]).abs() <= 1e-6 * (fd.abs() + dder[i].abs()) + 1e-9,
+                                "c={compressible} law={law} mode={mode} seed {k} der {i}: {} vs fd {fd}",
+                                dder[i]
+                            );
                         }
                     }
                 }
@@ -567,7 +609,10 @@ mod tests {
             let p = Params { friction_model: law, ..base }.resolve().unwrap();
             let f = sliding_friction(&p, 1.0, v, dp);
             let (ee, es, ep) = expect[(law - 1) as usize];
-            assert!((f.f_e - ee).abs() < 1e-12 && (f.f_s - es).abs() < 1e-12 && (f.f_p - ep).abs() < 1e-12, "law {law}: {f:?}");
+            assert!(
+                (f.f_e - ee).abs() < 1e-12 && (f.f_s - es).abs() < 1e-12 && (f.f_p - ep).abs() < 1e-12,
+                "law {law}: {f:?}"
+            );
             // odd symmetry of the contact and shear terms
             let g = sliding_friction(&p, -1.0, -v, dp);
             assert!((g.f_e + f.f_e).abs() < 1e-12 && (g.f_s + f.f_s).abs() < 1e-12);

@@ -94,7 +94,12 @@ fn dense_exact_at_ends<I: Subject>() {
         // Inside: within the method's accuracy where it claims it, within the chord otherwise.
         let tm = 0.5 * (d.t_prev() + d.t());
         let bound = if d.dense_is_accurate() { 1e-5 } else { h * h + 1e-5 };
-        assert!((d.dense(tm) - nonlin_exact(tm)).amax() < bound, "{}: {}", I::NAME, (d.dense(tm) - nonlin_exact(tm)).amax());
+        assert!(
+            (d.dense(tm) - nonlin_exact(tm)).amax() < bound,
+            "{}: {}",
+            I::NAME,
+            (d.dense(tm) - nonlin_exact(tm)).amax()
+        );
     }
 }
 

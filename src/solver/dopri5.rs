@@ -241,10 +241,7 @@ mod tests {
 
     fn orders(errs: &[(f64, f64)]) -> (Vec<f64>, Vec<f64>) {
         let o = |a: f64, b: f64| (a / b).log2();
-        (
-            errs.windows(2).map(|w| o(w[0].0, w[1].0)).collect(),
-            errs.windows(2).map(|w| o(w[0].1, w[1].1)).collect(),
-        )
+        (errs.windows(2).map(|w| o(w[0].0, w[1].0)).collect(), errs.windows(2).map(|w| o(w[0].1, w[1].1)).collect())
     }
 
     fn check_orders<const N: usize, S: OdeSystem<N>>(
@@ -269,8 +266,22 @@ mod tests {
     #[test]
     fn convergence_order() {
         check_orders("rotation", &Rot, SVector::<f64, 2>::new(1.0, 0.0), &rot_exact, 5.0, 20);
-        check_orders("nonlinear", &NonLin, SVector::<f64, 2>::new(0.0, 1.0), &|t| SVector::<f64, 2>::new(t.sin(), t.cos()), 5.0, 80);
-        check_orders("cos(t)y", &NonAuto, SVector::<f64, 1>::new(1.0), &|t| SVector::<f64, 1>::new(t.sin().exp()), 5.0, 40);
+        check_orders(
+            "nonlinear",
+            &NonLin,
+            SVector::<f64, 2>::new(0.0, 1.0),
+            &|t| SVector::<f64, 2>::new(t.sin(), t.cos()),
+            5.0,
+            80,
+        );
+        check_orders(
+            "cos(t)y",
+            &NonAuto,
+            SVector::<f64, 1>::new(1.0),
+            &|t| SVector::<f64, 1>::new(t.sin().exp()),
+            5.0,
+            40,
+        );
     }
 
     fn adaptive_err(rtol: f64, atol: f64) -> (f64, u64) {
@@ -304,9 +315,4 @@ mod tests {
         println!("dopri5 cos(t)y adaptive rel err {rel:e}, {} steps", d.stats().accepted);
         assert!(rel < 1e-6);
     }
-
-
-
-
-
 }

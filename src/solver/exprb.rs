@@ -209,7 +209,8 @@ mod tests {
         for z in [-300.0f64, -20.0, -1.0, -1e-3, 0.0, 0.7, 3.0] {
             let [p0, p1, p2, p3] = phi_functions(&SMatrix::<f64, 1, 1>::new(z));
             let (e0, e1, e2, e3) = if z.abs() < 1e-2 {
-                let s = |k: i32| (0..12).map(|j| z.powi(j) / (1..=(j + k)).map(|i| i as f64).product::<f64>()).sum::<f64>();
+                let s =
+                    |k: i32| (0..12).map(|j| z.powi(j) / (1..=(j + k)).map(|i| i as f64).product::<f64>()).sum::<f64>();
                 (s(0), s(1), s(2), s(3))
             } else {
                 let e = z.exp();
@@ -233,7 +234,13 @@ mod tests {
         let e = a.exp();
         for i in 0..3 {
             for j in 0..3 {
-                assert!((p0[(i, j)] - e[(i, j)]).abs() <= 1e-10 * e[(i, j)].abs() + 1e-14 * e.norm() * if i == 2 { 1.0 } else { 1e-9 }, "({i},{j}): {} vs {}", p0[(i, j)], e[(i, j)]);
+                assert!(
+                    (p0[(i, j)] - e[(i, j)]).abs()
+                        <= 1e-10 * e[(i, j)].abs() + 1e-14 * e.norm() * if i == 2 { 1.0 } else { 1e-9 },
+                    "({i},{j}): {} vs {}",
+                    p0[(i, j)],
+                    e[(i, j)]
+                );
             }
         }
     }
@@ -255,7 +262,10 @@ mod tests {
     impl OdeSystem<2> for StiffCoupled {
         fn rhs(&self, t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
             let s = t.sin();
-            SVector::<f64, 2>::new(-1e4 * (y[0] - y[1]) + t.cos() + (y[1] * y[1] - s * s), y[1] * y[0] - s * s + t.cos())
+            SVector::<f64, 2>::new(
+                -1e4 * (y[0] - y[1]) + t.cos() + (y[1] * y[1] - s * s),
+                y[1] * y[0] - s * s + t.cos(),
+            )
         }
         fn jacobian(&self, t: f64, y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
             let (s, c) = (t.sin(), t.cos());
@@ -266,7 +276,13 @@ mod tests {
         }
     }
 
-    fn run<const N: usize, S: OdeSystem<N>>(sys: &S, y0: SVector<f64, N>, t_end: f64, fixed: Option<f64>, rtol: f64) -> (SVector<f64, N>, Stats) {
+    fn run<const N: usize, S: OdeSystem<N>>(
+        sys: &S,
+        y0: SVector<f64, N>,
+        t_end: f64,
+        fixed: Option<f64>,
+        rtol: f64,
+    ) -> (SVector<f64, N>, Stats) {
         let mut m = Exprb32::new(Tolerances { rtol, atol: SVector::repeat(rtol * 1e-2) });
         m.set_fixed_step(fixed);
         m.reset(0.0, &y0, false);
@@ -314,6 +330,12 @@ mod tests {
         let y2 = (-0.5f64).exp();
         let a = 1e3 / (2e5 - 1.0);
         let y1 = 7.0 / 2e5 + a * y2 + (1.0 - 7.0 / 2e5 - a) * (-2e5 * 0.5f64).exp();
-        assert!((m.y()[1] - y2).abs() < 1e-11 * y2 && (m.y()[0] - y1).abs() < 1e-11 * y1, "{} vs ({y1}, {y2}): {:e} {:e}", m.y(), m.y()[0] - y1, m.y()[1] - y2);
+        assert!(
+            (m.y()[1] - y2).abs() < 1e-11 * y2 && (m.y()[0] - y1).abs() < 1e-11 * y1,
+            "{} vs ({y1}, {y2}): {:e} {:e}",
+            m.y(),
+            m.y()[0] - y1,
+            m.y()[1] - y2
+        );
     }
 }

@@ -14,14 +14,14 @@
 
 use nalgebra::{SMatrix, SVector};
 
-mod step_core;
 #[cfg(test)]
 mod conformance;
-#[cfg(test)]
-mod test_systems;
 pub mod dopri5;
 pub mod exprb;
 pub mod rodas4;
+mod step_core;
+#[cfg(test)]
+mod test_systems;
 
 pub use dopri5::Dopri5;
 pub use exprb::Exprb32;
@@ -135,7 +135,11 @@ pub fn initial_step<S: OdeSystem<N>, const N: usize>(
     let der12 = der2.abs().max(dnf.sqrt());
     let h1 = if der12 <= 1e-15 { (1e-6f64).max(h * 1e-3) } else { (0.01 / der12).powf(1.0 / order) };
     let hn = (100.0 * h).min(h1).min(hmax);
-    if hn.is_finite() && hn > 0.0 { hn } else { h }
+    if hn.is_finite() && hn > 0.0 {
+        hn
+    } else {
+        h
+    }
 }
 
 /// Why the last trial step was rejected (internal bookkeeping, used to pick the StepError).

@@ -290,7 +290,8 @@ mod tests {
         exact: &dyn Fn(f64) -> SVector<f64, N>,
         t_end: f64,
         n: usize,
-    ) -> (f64, f64) where
+    ) -> (f64, f64)
+    where
         Const<N>: DimMin<Const<N>, Output = Const<N>>,
     {
         let mut r = Rodas4::<N>::new(tol(1e-6, 1e-6));
@@ -334,8 +335,22 @@ mod tests {
     fn convergence_order() {
         let rot = |t: f64| (-0.1 * t).exp() * SVector::<f64, 2>::new(t.cos(), -t.sin());
         check_orders("rotation", &Rot, SVector::<f64, 2>::new(1.0, 0.0), &rot, 5.0, 40);
-        check_orders("y'=-y^2", &Riccati, SVector::<f64, 1>::new(1.0), &|t| SVector::<f64, 1>::new(1.0 / (1.0 + t)), 3.0, 40);
-        check_orders("cos(t)y", &NonAuto, SVector::<f64, 1>::new(1.0), &|t| SVector::<f64, 1>::new(t.sin().exp()), 5.0, 80);
+        check_orders(
+            "y'=-y^2",
+            &Riccati,
+            SVector::<f64, 1>::new(1.0),
+            &|t| SVector::<f64, 1>::new(1.0 / (1.0 + t)),
+            3.0,
+            40,
+        );
+        check_orders(
+            "cos(t)y",
+            &NonAuto,
+            SVector::<f64, 1>::new(1.0),
+            &|t| SVector::<f64, 1>::new(t.sin().exp()),
+            5.0,
+            80,
+        );
     }
 
     #[test]
@@ -418,9 +433,6 @@ mod tests {
         assert!(d.stats().accepted > 10 * r.stats().accepted);
     }
 
-
-
-
     #[test]
     fn singular_matrix_is_bounded() {
         // Singular only for h = 0.1: halving the step gets past it.
@@ -438,6 +450,4 @@ mod tests {
         assert_eq!(r.t(), 0.0);
         assert_eq!(r.y()[0], 1.0);
     }
-
-
 }

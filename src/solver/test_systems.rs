@@ -53,7 +53,11 @@ impl OdeSystem<1> for NonAuto {
 pub(crate) struct NanRhs;
 impl OdeSystem<2> for NanRhs {
     fn rhs(&self, t: f64, y: &SVector<f64, 2>) -> SVector<f64, 2> {
-        if t > 0.5 { SVector::<f64, 2>::new(f64::NAN, 0.0) } else { -y }
+        if t > 0.5 {
+            SVector::<f64, 2>::new(f64::NAN, 0.0)
+        } else {
+            -y
+        }
     }
     fn jacobian(&self, _t: f64, _y: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
         (-SMatrix::<f64, 2, 2>::identity(), SVector::zeros())
