@@ -2,19 +2,13 @@
 //!
 //! This binary (crate `xtask`, see xtask/Cargo.toml) depends on neither the FMU crate nor fmi-sys,
 //! so it builds and runs before libclang (needed by fmi-sys's bindgen) is installed: it is what
-//! installs it. It shares the variable table with the FMU by including the source files below.
+//! installs it. It shares the variable table and the generators with the FMU through the
+//! `hydraulic_actuator_meta` crate (meta/), which has no FMI bindings.
 //!
 //! Commands (see `cargo xtask help`): deps, md, fmu, test, demo, bench.
 
-#[path = "src/variables.rs"]
-mod variables;
-
-#[path = "src/model_description.rs"]
-mod model_description;
-
-#[allow(dead_code)]
-#[path = "src/documentation.rs"]
-mod documentation;
+use hydraulic_actuator_meta::model_description::MODEL_IDENTIFIER;
+use hydraulic_actuator_meta::{documentation, model_description, variables};
 
 use std::env;
 use std::ffi::OsStr;
@@ -26,8 +20,6 @@ use std::time::Instant;
 
 use sha2::{Digest, Sha256};
 
-/// FMI 2.0 modelIdentifier: the name of the FMU file and of its shared library.
-const MODEL_IDENTIFIER: &str = "HydraulicActuator";
 /// The Cargo package that is the FMU (its cdylib is `<prefix>hydraulic_actuator<suffix>`).
 const CRATE_NAME: &str = "hydraulic_actuator";
 /// Python dependencies of the tests and demo.

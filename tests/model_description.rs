@@ -130,7 +130,7 @@ fn parsed_file_matches_the_table() {
     // Outputs and Derivatives depend on knowns only: inputs and continuous states
     let is_known = |d: usize| {
         let k = &VARIABLES[d - 1];
-        k.causality == hydraulic_actuator::variables::Causality::Input || STATES.contains(&k.name)
+        k.causality == hydraulic_actuator::variables::Causality::Input || STATES.contains(&k.vr)
     };
     for (_, i, deps) in &outputs {
         for &d in deps {
@@ -140,15 +140,15 @@ fn parsed_file_matches_the_table() {
     let derivatives: Vec<_> = unknowns.iter().filter(|u| u.0 == "Derivatives").collect();
     assert_eq!(derivatives.len(), 4);
     for ((_, i, deps), (state, der)) in derivatives.iter().zip(STATES.iter().zip(DERIVATIVES)) {
-        assert_eq!(VARIABLES[i - 1].name, der);
+        assert_eq!(VARIABLES[i - 1].vr, der);
         let (sv, _, t) = &vars[i - 1];
         assert_eq!(sv["causality"], "local");
         assert_eq!(
             t["derivative"].parse::<usize>().unwrap(),
-            VARIABLES.iter().position(|v| v.name == *state).unwrap() + 1
+            VARIABLES.iter().position(|v| v.vr == *state).unwrap() + 1
         );
         for &d in deps {
-            assert!(is_known(d), "{der} depends on {}", VARIABLES[d - 1].name);
+            assert!(is_known(d), "vr {der} depends on {}", VARIABLES[d - 1].name);
         }
     }
     // exactly the expected dependency sets (names)
@@ -162,9 +162,14 @@ fn parsed_file_matches_the_table() {
         v.sort_unstable();
         v
     };
+    let vr_names = |list: &[u32]| {
+        let mut v: Vec<&str> = list.iter().map(|&r| hydraulic_actuator::variables::name_of(r)).collect();
+        v.sort_unstable();
+        v
+    };
     for (_, i, deps) in outputs.iter().chain(derivatives.iter()) {
-        let n = VARIABLES[i - 1].name;
-        assert_eq!(names(deps), want(md::output_dependencies(n)), "{n}");
+        let v = &VARIABLES[i - 1];
+        assert_eq!(names(deps), vr_names(md::output_dependencies(v.vr)), "{}", v.name);
     }
     assert_eq!(names(&derivatives[0].2), ["v"]);
     assert_eq!(names(&derivatives[3].2), want(&["p_o", "x", "v", "p1_state", "p2_state"]));

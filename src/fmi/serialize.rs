@@ -9,16 +9,20 @@
 //! 20+n    8     FNV-1a 64 checksum of bytes [0, 20+n)
 //! ```
 //! Payload: the layer state (phase u8, [version >= 2: interface u8, 1 Co-Simulation, 2 Model
-//! Exchange; version 1 states are Co-Simulation], params, inputs u and du, startTime, stopTime flag + value,
+//! Exchange; version 1 states are Co-Simulation], params (every parameter of the variable table,
+//! in its order: Real f64, Boolean u8, Enumeration i32), inputs u and du, startTime, stopTime flag + value,
 //! lastSuccessfulTime, last doStep status u8), then a flag u8 and, if 1, every field of the
 //! model's `Snapshot` in declaration order. f64 as IEEE bits, bool as u8 0/1, i8/i32/u32/u64 LE.
 //! The phase must be a state of the interface (stepComplete etc. for Co-Simulation, eventMode and
 //! continuousTimeMode for Model Exchange).
 
 use crate::model::{Counters, Discrete, InputTrack, Inputs, Params, Snapshot, State};
+use crate::variables::{VarType, PARAMETERS};
 
 use super::error::{FmiError, FmiResult};
-use super::instance::{Interface, LayerState, Phase, SavedState, StepStatus, STATE_MAGIC};
+use super::fmu_state::{SavedState, STATE_MAGIC};
+use super::instance::LayerState;
+use super::state::{Interface, Phase, StepStatus};
 
 pub const MAGIC: [u8; 8] = *b"HYDACTST";
 pub const FORMAT_VERSION: u32 = 2;
@@ -65,47 +69,16 @@ impl W {
         self.f64(u.p_o);
         self.f64(u.f_ext);
     }
+    /// The parameters in the variable table's order: Real as f64, Boolean as u8, Integer and
+    /// Enumeration as i32.
     fn params(&mut self, p: &Params) {
-        // Exhaustive destructuring: a new Params field fails to compile here until it is serialized.
-        let Params {
-            m,
-            a_p,
-            f0,
-            xi,
-            delta,
-            gamma,
-            r1,
-            r2,
-            g_l,
-            k_o,
-            c,
-            friction_model,
-            compressible,
-            end_stops,
-            use_geometry,
-            beta_e,
-            stroke,
-            v_dead,
-            x0,
-            v0,
-            p1_0,
-            p2_0,
-            r_i,
-            k,
-            l,
-            mu_oil,
-            rtol,
-            atol,
-        } = *p;
-        for x in [m, a_p, f0, xi, delta, gamma, r1, r2, g_l, k_o, c] {
-            self.f64(x);
-        }
-        self.i32(friction_model);
-        self.bool(compressible);
-        self.bool(end_stops);
-        self.bool(use_geometry);
-        for x in [beta_e, stroke, v_dead, x0, v0, p1_0, p2_0, r_i, k, l, mu_oil, rtol, atol] {
-            self.f64(x);
+        for v in PARAMETERS {
+            let x = p.get(v.vr).expect("a declared parameter");
+            match v.ty {
+                VarType::Real => self.f64(x),
+                VarType::Boolean => self.bool(x != 0.0),
+                VarType::Integer | VarType::Enumeration(_) => self.i32(x as i32),
+            }
         }
     }
     fn snapshot(&mut self, s: &Snapshot) {
@@ -195,49 +168,18 @@ impl<'a> R<'a> {
     fn inputs(&mut self) -> FmiResult<Inputs> {
         Ok(Inputs { p_s: self.f64()?, p_o: self.f64()?, f_ext: self.f64()? })
     }
+    /// The parameters as [`W::params`] writes them.
     fn params(&mut self) -> FmiResult<Params> {
-        let mut r = [0.0; 11];
-        for x in r.iter_mut() {
-            *x = self.f64()?;
+        let mut p = Params::default();
+        for v in PARAMETERS {
+            let x = match v.ty {
+                VarType::Real => self.f64()?,
+                VarType::Boolean => f64::from(u8::from(self.bool(v.name)?)),
+                VarType::Integer | VarType::Enumeration(_) => self.i32()? as f64,
+            };
+            p.set(v.vr, x);
         }
-        let friction_model = self.i32()?;
-        let compressible = self.bool("compressible")?;
-        let end_stops = self.bool("end_stops")?;
-        let use_geometry = self.bool("use_geometry")?;
-        let mut q = [0.0; 13];
-        for x in q.iter_mut() {
-            *x = self.f64()?;
-        }
-        Ok(Params {
-            m: r[0],
-            a_p: r[1],
-            f0: r[2],
-            xi: r[3],
-            delta: r[4],
-            gamma: r[5],
-            r1: r[6],
-            r2: r[7],
-            g_l: r[8],
-            k_o: r[9],
-            c: r[10],
-            friction_model,
-            compressible,
-            end_stops,
-            use_geometry,
-            beta_e: q[0],
-            stroke: q[1],
-            v_dead: q[2],
-            x0: q[3],
-            v0: q[4],
-            p1_0: q[5],
-            p2_0: q[6],
-            r_i: q[7],
-            k: q[8],
-            l: q[9],
-            mu_oil: q[10],
-            rtol: q[11],
-            atol: q[12],
-        })
+        Ok(p)
     }
     fn snapshot(&mut self) -> FmiResult<Snapshot> {
         let params = self.params()?;

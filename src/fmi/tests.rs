@@ -1,13 +1,21 @@
 //! Unit tests of the FMI layer: the exported functions called directly, with a Rust logger.
+//! (Test code: its unsafe calls follow the standard's contract by construction.)
+
+#![allow(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
 
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::Mutex;
 
 use fmi_sys::fmi2 as sys;
 
+use super::boundary::{guarded, DISCARD, ERROR, FATAL, OK, WARNING};
 use super::*;
 use crate::model::Params;
 use crate::variables::{vr, Causality, VARIABLES};
+use sys::{
+    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Real, fmi2Status, fmi2String,
+    fmi2Type,
+};
 
 type Msg = (fmi2Status, String, String);
 
@@ -167,7 +175,7 @@ fn table_start_values_equal_params_default() {
     let p = Params::default();
     let mut n = 0;
     for v in VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
-        let got = instance::param_get(&p, v.vr).unwrap_or_else(|| panic!("{} not mapped", v.name));
+        let got = p.get(v.vr).unwrap_or_else(|| panic!("{} not mapped", v.name));
         assert_eq!(Some(got), v.start, "start of {} differs from Params::default()", v.name);
         n += 1;
     }
@@ -175,13 +183,13 @@ fn table_start_values_equal_params_default() {
     // every parameter of Params is in the table (param_set covers them and round-trips)
     let mut q = Params::default();
     for v in VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
-        assert!(instance::param_set(&mut q, v.vr, v.start.unwrap()));
+        assert!(q.set(v.vr, v.start.unwrap()));
     }
     assert_eq!(q, p);
-    // the names in Params::reals() are the table's
-    for (name, value) in p.reals() {
-        let v = crate::variables::by_name(name).unwrap_or_else(|| panic!("{name} missing from the table"));
-        assert_eq!(v.start, Some(value), "{name}");
+    // no value reference outside the parameters is one
+    for v in VARIABLES.iter().filter(|v| v.causality != Causality::Parameter) {
+        assert_eq!(p.get(v.vr), None, "{}", v.name);
+        assert!(!q.set(v.vr, 0.0), "{}", v.name);
     }
 }
 
@@ -233,7 +241,7 @@ fn illegal_calls_are_errors_with_a_message() {
     // doStep before initialization
     let f = Fmu::new();
     assert_eq!(f.step(0.0, 1e-3), ERROR);
-    assert!(f.last_error().contains("fmi2DoStep is not allowed in state instantiated"), "{}", f.last_error());
+    assert!(f.last_error().contains("fmi2DoStep: not allowed in state instantiated"), "{}", f.last_error());
     assert_eq!(f.phase(), Phase::Error);
     // in error only reset/free/get/... are allowed
     assert_eq!(unsafe { fmi2EnterInitializationMode(f.c) }, ERROR);
@@ -672,7 +680,7 @@ fn divergence_warning_for_the_linearized_law_with_negative_damping() {
     assert_eq!(f.step(0.0, 1e-3), OK);
     assert_eq!(f.set_real(&[vr::XI], &[12.0]), WARNING);
     let w = warnings(&f);
-    assert!(w.len() == 1 && w[0].2.starts_with("tuned parameters: friction_model 3"), "{w:?}");
+    assert!(w.len() == 1 && w[0].2.starts_with("fmi2SetReal: tuned parameters: friction_model 3"), "{w:?}");
     assert_eq!(f.real(vr::XI), 12.0);
     assert_eq!(f.set_real(&[vr::XI], &[3.937]), OK);
     assert_eq!(f.step(1e-3, 1e-3), OK);
@@ -960,7 +968,7 @@ fn me_illegal_calls_and_arguments() {
         // ME functions before initialization
         assert_eq!(fmi2GetDerivatives(f.c, x.as_mut_ptr(), 4), ERROR);
         assert!(
-            f.last_error().contains("fmi2GetDerivatives is not allowed in state instantiated (FMI 2.0 Model Exchange"),
+            f.last_error().contains("fmi2GetDerivatives: not allowed in state instantiated (FMI 2.0 Model Exchange"),
             "{}",
             f.last_error()
         );
@@ -972,7 +980,7 @@ fn me_illegal_calls_and_arguments() {
         assert_eq!(fmi2DoStep(f.c, 0.0, 1e-3, 1), ERROR);
         assert!(
             f.last_error().contains(
-                "fmi2DoStep is a Co-Simulation function, but this instance was instantiated for Model Exchange"
+                "fmi2DoStep: a Co-Simulation function, but this instance was instantiated for Model Exchange"
             ),
             "{}",
             f.last_error()
@@ -981,7 +989,7 @@ fn me_illegal_calls_and_arguments() {
     let cs = Fmu::new();
     cs.init(0.0, None);
     assert_eq!(unsafe { fmi2SetTime(cs.c, 0.0) }, ERROR);
-    assert!(cs.last_error().contains("is a Model Exchange function"), "{}", cs.last_error());
+    assert!(cs.last_error().contains("fmi2SetTime: a Model Exchange function"), "{}", cs.last_error());
 
     let f = Fmu::me();
     f.me_init(&[], &[]);
@@ -1206,14 +1214,21 @@ fn directional_derivative_references_are_checked() {
     f.me_init(&[(vr::P_S, 6.9e4)], &[]);
     assert_eq!(f.dd(&[vr::P_S], &[vr::X], &[1.0]).0, ERROR);
     assert!(
-        f.last_error().contains("unknown p_s (vr 0) is neither a real output nor a state derivative"),
+        f.last_error().contains(
+            "fmi2GetDirectionalDerivative: p_s (vr 0) is not a real output or a state derivative (as unknown)"
+        ),
         "{}",
         f.last_error()
     );
     let f = Fmu::me();
     f.me_init(&[(vr::P_S, 6.9e4)], &[]);
     assert_eq!(f.dd(&[vr::V], &[vr::M], &[1.0]).0, ERROR);
-    assert!(f.last_error().contains("known M (vr 200) is not an input or a continuous state"), "{}", f.last_error());
+    assert!(
+        f.last_error()
+            .contains("fmi2GetDirectionalDerivative: M (vr 200) is not an input or a continuous state (as known)"),
+        "{}",
+        f.last_error()
+    );
     let f = Fmu::me();
     f.me_init(&[(vr::P_S, 6.9e4)], &[]);
     assert_eq!(f.dd(&[vr::MODE], &[vr::X], &[1.0]).0, ERROR, "mode is an Integer");
@@ -1235,7 +1250,8 @@ fn directional_derivative_references_are_checked() {
     assert!(d[2] > 0.0);
     assert_eq!(cs.dd(&[vr::V], &[vr::X], &[1.0]).0, ERROR);
     assert!(
-        cs.last_error().contains("known x (vr 100) is not an input (Co-Simulation instance)"),
+        cs.last_error()
+            .contains("x (vr 100) is not an input (as known; a Co-Simulation instance has no visible states)"),
         "{}",
         cs.last_error()
     );
@@ -1294,4 +1310,38 @@ fn me_vacuum_warning_at_completed_integrator_step() {
     let g = Fmu::me();
     g.me_init(&[(vr::P_S, 6.9e4)], &[]);
     assert_eq!(unsafe { fmi2CompletedIntegratorStep(g.c, 1, &mut enter, &mut term) }, OK);
+}
+
+/// FMU states serialized by the previous release of the layer (format version 2, written by
+/// fmpy through the FMU before the variable-table refactor): they still load, serialize back to
+/// the same bytes, and a Co-Simulation state continues exactly as a replay of its history.
+#[test]
+fn states_serialized_by_the_previous_release_still_load() {
+    const CS: &[u8] = include_bytes!("../../tests/fixtures/fmu_state_v2_cs.bin");
+    const ME: &[u8] = include_bytes!("../../tests/fixtures/fmu_state_v2_me.bin");
+    for (bytes, interface) in [(CS, Interface::CoSimulation), (ME, Interface::ModelExchange)] {
+        let st = serialize::deserialize(bytes).unwrap_or_else(|e| panic!("{interface:?}: {e}"));
+        assert_eq!(st.layer.interface, interface);
+        assert_eq!(serialize::serialize(&st), bytes, "{interface:?}: the format is unchanged");
+    }
+    // The CS history: K_o = 500 N/m, end stops on, 250 steps of 1 ms with p_s = 6.9e4 Pa for the
+    // first 150 and -3e4 Pa after (tests/fixtures was written so).
+    let replay = Fmu::new();
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(replay.c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi2SetReal(replay.c, [vr::K_O].as_ptr(), 1, [500.0].as_ptr()), OK);
+        assert_eq!(fmi2SetBoolean(replay.c, [vr::END_STOPS].as_ptr(), 1, [1].as_ptr()), OK);
+        assert_eq!(fmi2EnterInitializationMode(replay.c), OK);
+        assert_eq!(fmi2ExitInitializationMode(replay.c), OK);
+    }
+    let mut t = 0.0;
+    for k in 0..250 {
+        replay.set_real(&[vr::P_S], &[if k < 150 { 6.9e4 } else { -3e4 }]);
+        assert_eq!(replay.step(t, 1e-3), OK);
+        t += 1e-3;
+    }
+    assert_eq!(replay.save_bytes(), CS, "the replay reaches the same state");
+    let restored = Fmu::new();
+    assert_eq!(restored.load_bytes(CS), OK, "{}", restored.last_error());
+    assert_eq!(run(&restored, t, 50), run(&replay, t, 50));
 }

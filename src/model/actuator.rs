@@ -29,7 +29,7 @@ pub const ZENO_DT: f64 = 1e-9;
 /// next call (or input change) re-decides the mode.
 pub const ZENO_LIMIT: u32 = 10;
 /// Number of Model Exchange continuous states: x, v, p1, p2.
-pub const ME_STATES: usize = 4;
+pub const ME_STATES: usize = hydraulic_actuator_meta::variables::STATES.len();
 /// Default bound on integrator steps per [`Actuator::advance`] call.
 pub const DEFAULT_MAX_STEPS: u64 = 1_000_000;
 /// Capacity of the event log kept between two [`Actuator::clear_events`] calls.

@@ -7,6 +7,8 @@
 use core::f64::consts::PI;
 use core::fmt;
 
+use hydraulic_actuator_meta::variables::{vr, Bounds, VarType, PARAMETERS};
+
 /// The selectable friction laws of MODEL.md section 1 (Table 1 of the paper).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FrictionModel {
@@ -64,102 +66,120 @@ impl FrictionModel {
     }
 }
 
-/// The user-facing parameter set, named as the FMU's variables. Defaults are MODEL.md section 5.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Params {
-    /// Moving mass [kg].
-    pub m: f64,
-    /// Piston area [m^2].
-    pub a_p: f64,
-    /// Contact (elastic) friction amplitude [N].
-    pub f0: f64,
-    /// Lag coefficient of the contact friction [s/m].
-    pub xi: f64,
-    /// Viscous shear coefficient [N s/m].
-    pub delta: f64,
-    /// Pressure friction ratio [1].
-    pub gamma: f64,
-    /// Supply-port resistance [Pa s/m^3].
-    pub r1: f64,
-    /// Return-port resistance [Pa s/m^3].
-    pub r2: f64,
-    /// Internal leakage conductance [m^3/(s Pa)].
-    pub g_l: f64,
-    /// Load spring [N/m].
-    pub k_o: f64,
-    /// Load damper [N s/m].
-    pub c: f64,
-    /// Friction law index 1..=6 (see [`FrictionModel`]).
-    pub friction_model: i32,
-    /// Compressible oil (states p1, p2) instead of the paper's incompressible model.
-    pub compressible: bool,
-    /// End stops at |x| = stroke/2 (always on when compressible).
-    pub end_stops: bool,
-    /// Derive A_p, delta, gamma, G_L from R_i, k, L, mu_oil.
-    pub use_geometry: bool,
-    /// Effective bulk modulus of the oil [Pa].
-    pub beta_e: f64,
-    /// Stroke [m]; x = 0 is mid-stroke.
-    pub stroke: f64,
-    /// Dead volume of each chamber [m^3].
-    pub v_dead: f64,
-    /// Initial position [m].
-    pub x0: f64,
-    /// Initial velocity [m/s].
-    pub v0: f64,
-    /// Initial chamber pressures [Pa] (compressible only).
-    pub p1_0: f64,
-    pub p2_0: f64,
-    /// Piston radius [m] (geometry route).
-    pub r_i: f64,
-    /// Clearance radius ratio R_i/R_o [1] (geometry route).
-    pub k: f64,
-    /// Land length [m] (geometry route).
-    pub l: f64,
-    /// Oil dynamic viscosity [Pa s] (geometry route).
-    pub mu_oil: f64,
-    /// Relative tolerance of the integrator.
-    pub rtol: f64,
-    /// Absolute tolerance of x [m] and v [m/s]; the pressures use atol * PRESSURE_ATOL_SCALE [Pa].
-    pub atol: f64,
+/// A parameter's value in its Rust type: f64 for Real, bool for Boolean, i32 for an
+/// enumeration. The FMI layer and the FMU state move parameters as f64 (Booleans 0/1).
+pub trait ParamValue: Copy {
+    fn to_f64(self) -> f64;
+    fn from_f64(x: f64) -> Self;
 }
+
+impl ParamValue for f64 {
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+}
+
+impl ParamValue for bool {
+    fn to_f64(self) -> f64 {
+        if self {
+            1.0
+        } else {
+            0.0
+        }
+    }
+    fn from_f64(x: f64) -> Self {
+        x != 0.0
+    }
+}
+
+impl ParamValue for i32 {
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    fn from_f64(x: f64) -> Self {
+        x as i32
+    }
+}
+
+/// The Rust type of a parameter of this FMI type.
+macro_rules! param_type {
+    (Real) => {
+        f64
+    };
+    (Boolean) => {
+        bool
+    };
+    (Enumeration) => {
+        i32
+    };
+}
+
+/// `Params` from the parameter declarations of [`hydraulic_actuator_meta::for_each_variable!`]:
+/// one field per parameter, named and documented as declared, its default the declared start,
+/// and get / set by value reference.
+macro_rules! define_params {
+    (
+        inputs { $($inputs:tt)* }
+        outputs { $($outputs:tt)* }
+        parameters { $( { $P:ident, $field:ident, $name:literal, $vr:literal, $ty:ident $(($en:literal))?,
+                          $tunable:literal, $start:expr, $unit:expr, $display:expr, $bounds:expr, $desc:expr } ),* $(,)? }
+        calculated { $($calculated:tt)* }
+        locals { $($locals:tt)* }
+    ) => {
+        /// The user-facing parameter set, one field per parameter of the variable table (same
+        /// names, lower case; docs are the variables' descriptions). Defaults are the declared
+        /// start values (docs/MODEL.md section 5).
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params {
+            $( #[doc = $desc] pub $field: param_type!($ty), )*
+        }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Params { $( $field: ParamValue::from_f64($start), )* }
+            }
+        }
+
+        impl Params {
+            /// The parameter's value as f64 (Booleans 0/1, the enumeration its integer); None if
+            /// `vr` is not a parameter.
+            pub fn get(&self, vr: u32) -> Option<f64> {
+                match vr {
+                    $( vr::$P => Some(self.$field.to_f64()), )*
+                    _ => None,
+                }
+            }
+
+            /// Set a parameter from its f64 form; false if `vr` is not a parameter. The value is
+            /// not checked here ([`Params::resolve`] does).
+            pub fn set(&mut self, vr: u32, x: f64) -> bool {
+                match vr {
+                    $( vr::$P => self.$field = ParamValue::from_f64(x), )*
+                    _ => return false,
+                }
+                true
+            }
+        }
+    };
+}
+
+hydraulic_actuator_meta::for_each_variable!(define_params);
 
 /// The pressures' absolute tolerance is `atol * PRESSURE_ATOL_SCALE` Pa (1e-4 Pa at the default).
 pub const PRESSURE_ATOL_SCALE: f64 = 1e6;
 
-impl Default for Params {
-    fn default() -> Self {
-        Params {
-            m: 38.5,
-            a_p: PI * 0.016 * 0.016,
-            f0: 20.4,
-            xi: 3.937,
-            delta: 55.1,
-            gamma: -0.04,
-            r1: 1.442e8,
-            r2: 1.442e8,
-            g_l: 0.07 / 1.442e8,
-            k_o: 0.0,
-            c: 0.0,
-            friction_model: FrictionModel::IdealViscous as i32,
-            compressible: false,
-            end_stops: false,
-            use_geometry: false,
-            beta_e: 1.4e9,
-            stroke: 0.2,
-            v_dead: 1e-5,
-            x0: 0.0,
-            v0: 0.0,
-            p1_0: 0.0,
-            p2_0: 0.0,
-            r_i: 0.016,
-            k: 0.98,
-            l: 0.020,
-            mu_oil: 0.03,
-            rtol: 1e-8,
-            atol: 1e-10,
-        }
-    }
+/// The rule a parameter value breaks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Rule {
+    /// NaN or infinite.
+    Finite,
+    /// Outside the bounds declared in the variable table.
+    Declared(Bounds),
+    /// A rule of the model (conditional, or on a derived value), in words: "must be > 0 when ...".
+    Model(&'static str),
 }
 
 /// A parameter value that breaks a rule: names the parameter, its value and the rule.
@@ -167,13 +187,47 @@ impl Default for Params {
 pub struct ParamError {
     pub name: &'static str,
     pub value: f64,
-    pub rule: &'static str,
+    pub rule: Rule,
+}
+
+impl ParamError {
+    /// The rule in words ("must be >= 0", "must satisfy 0 < rtol < 1", ...).
+    pub fn rule_text(&self) -> String {
+        match self.rule {
+            Rule::Finite => "must be finite".to_string(),
+            Rule::Model(text) => text.to_string(),
+            Rule::Declared(b) => {
+                let (lt, ge) = if b.exclusive { ("<", ">") } else { ("<=", ">=") };
+                match (b.min, b.max) {
+                    (Some(lo), Some(hi)) => format!("must satisfy {lo} {lt} {} {lt} {hi}", self.name),
+                    (Some(lo), None) => format!("must be {ge} {lo}"),
+                    (None, Some(hi)) => format!("must be {lt} {hi}"),
+                    (None, None) => "must be finite".to_string(),
+                }
+            }
+        }
+    }
 }
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "parameter {} = {} is invalid: {}", self.name, self.value, self.rule)
+        write!(f, "parameter {} = {} is invalid: {}", self.name, self.value, self.rule_text())
     }
+}
+
+/// Whether `x` lies within the declared bounds (NaN never does).
+pub fn within(b: Bounds, x: f64) -> bool {
+    let above = match b.min {
+        Some(lo) if b.exclusive => x > lo,
+        Some(lo) => x >= lo,
+        None => !x.is_nan(),
+    };
+    let below = match b.max {
+        Some(hi) if b.exclusive => x < hi,
+        Some(hi) => x <= hi,
+        None => !x.is_nan(),
+    };
+    above && below
 }
 
 impl std::error::Error for ParamError {}
@@ -235,40 +289,10 @@ pub fn geometry(r_i: f64, k: f64, l: f64, mu_oil: f64) -> Geometry {
 }
 
 fn err(name: &'static str, value: f64, rule: &'static str) -> ParamError {
-    ParamError { name, value, rule }
+    ParamError { name, value, rule: Rule::Model(rule) }
 }
 
 impl Params {
-    /// The real-valued parameters with their FMU names, in declaration order.
-    pub fn reals(&self) -> [(&'static str, f64); 24] {
-        [
-            ("M", self.m),
-            ("A_p", self.a_p),
-            ("F0", self.f0),
-            ("xi", self.xi),
-            ("delta", self.delta),
-            ("gamma", self.gamma),
-            ("R1", self.r1),
-            ("R2", self.r2),
-            ("G_L", self.g_l),
-            ("K_o", self.k_o),
-            ("c", self.c),
-            ("beta_e", self.beta_e),
-            ("stroke", self.stroke),
-            ("V_dead", self.v_dead),
-            ("x0", self.x0),
-            ("v0", self.v0),
-            ("p1_0", self.p1_0),
-            ("p2_0", self.p2_0),
-            ("R_i", self.r_i),
-            ("k", self.k),
-            ("L", self.l),
-            ("mu_oil", self.mu_oil),
-            ("rtol", self.rtol),
-            ("atol", self.atol),
-        ]
-    }
-
     /// Check every rule; the first broken one is returned.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.resolve().map(|_| ())
@@ -276,9 +300,17 @@ impl Params {
 
     /// Validate and resolve into the form the physics uses.
     pub fn resolve(&self) -> Result<Resolved, ParamError> {
-        for (name, value) in self.reals() {
+        // Every Real finite, then the bounds the table declares (the same for every configuration).
+        for v in PARAMETERS.iter().filter(|v| v.ty == VarType::Real) {
+            let value = self.get(v.vr).unwrap_or(f64::NAN);
             if !value.is_finite() {
-                return Err(err(name, value, "must be finite"));
+                return Err(ParamError { name: v.name, value, rule: Rule::Finite });
+            }
+        }
+        for v in PARAMETERS.iter().filter(|v| v.min.is_some() || v.max.is_some()) {
+            let value = self.get(v.vr).unwrap_or(f64::NAN);
+            if !within(v.bounds(), value) {
+                return Err(ParamError { name: v.name, value, rule: Rule::Declared(v.bounds()) });
             }
         }
         let law = FrictionModel::from_index(self.friction_model)
@@ -301,34 +333,17 @@ impl Params {
         } else {
             (self.a_p, self.delta, self.gamma, self.g_l)
         };
-        if !(self.m > 0.0) {
-            return Err(err("M", self.m, "must be > 0"));
-        }
+        // The values the geometry route may replace are checked as used.
         if !(a_p > 0.0) {
             return Err(err("A_p", a_p, "must be > 0"));
         }
-        for (name, value) in [
-            ("F0", self.f0),
-            ("xi", self.xi),
-            ("delta", delta),
-            ("R1", self.r1),
-            ("R2", self.r2),
-            ("G_L", g_l),
-            ("K_o", self.k_o),
-            ("c", self.c),
-        ] {
+        for (name, value) in [("delta", delta), ("G_L", g_l)] {
             if !(value >= 0.0) {
                 return Err(err(name, value, "must be >= 0"));
             }
         }
         if !(1.0 - gamma > 0.0) {
             return Err(err("gamma", gamma, "must satisfy 1 - gamma > 0"));
-        }
-        if !(self.rtol > 0.0 && self.rtol < 1.0) {
-            return Err(err("rtol", self.rtol, "must satisfy 0 < rtol < 1"));
-        }
-        if !(self.atol > 0.0) {
-            return Err(err("atol", self.atol, "must be > 0"));
         }
         if self.compressible {
             for (name, value) in [
@@ -537,7 +552,7 @@ mod tests {
         for (name, e) in cases {
             assert_eq!(e.name, name, "{e}");
             let text = e.to_string();
-            assert!(text.contains(name) && text.contains(e.rule), "{text}");
+            assert!(text.contains(name) && text.contains(&e.rule_text()), "{text}");
         }
         // The message carries the value.
         let e = broken(|p| p.m = -2.5);

@@ -193,7 +193,7 @@ impl<T: Scalar> Outputs<T> {
 }
 
 /// Number of event indicators (see [`indicators`]).
-pub const N_INDICATORS: usize = 4;
+pub const N_INDICATORS: usize = hydraulic_actuator_meta::variables::N_EVENT_INDICATORS;
 
 /// Which physical event an indicator stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,8 +1,5 @@
 //! Generates the FMI 2.0 `modelDescription.xml` from the variable table ([`crate::variables`]).
-//! Only `crate::variables`, quick-xml and std are used: build_fmu.rs includes this file by #[path].
 //! The output is deterministic: the same table always gives the same bytes (and the same GUID).
-
-#![allow(dead_code)]
 
 use std::io;
 
@@ -10,8 +7,8 @@ use quick_xml::events::{BytesDecl, Event};
 use quick_xml::Writer;
 
 use crate::variables::{
-    Causality, Initial, Var, VarType, Variability, DERIVATIVES, ENUMERATIONS, N_EVENT_INDICATORS, STATES, UNITS,
-    VARIABLES,
+    by_name, vr, Causality, Initial, Var, VarType, Variability, DERIVATIVES, ENUMERATIONS, N_EVENT_INDICATORS, STATES,
+    UNITS, VARIABLES,
 };
 
 /// The FMU's modelIdentifier (name of the shared library, and of the .fmu).
@@ -199,94 +196,69 @@ pub fn fmt_start(v: &Var, s: f64) -> String {
 // Model structure
 // ------------------------------------------------------------------------------------------------
 
-fn index_of(name: &str) -> usize {
-    VARIABLES.iter().position(|v| v.name == name).expect("variable in the table") + 1
+/// The variable's index in ModelVariables (1-based).
+fn index_of(vr: u32) -> usize {
+    VARIABLES.iter().position(|v| v.vr == vr).expect("variable in the table") + 1
 }
 
 /// Direct dependencies of an output or a state derivative on the knowns of Continuous-Time and
 /// Event Mode (Model Exchange) and of communication points (Co-Simulation): the inputs and the
-/// continuous states x, v, p1_state, p2_state. As variable names; the union over every mode
+/// continuous states x, v, p1_state, p2_state. As value references; the union over every mode
 /// (sliding, stuck, at a stop) and every configuration of the fixed parameters (compressible or
 /// not: in the incompressible model the pressures are algebraic in v and the supply/return pressures).
-pub fn output_dependencies(name: &str) -> &'static [&'static str] {
-    const ALL: &[&str] = &["p_s", "p_o", "F_ext", "x", "v", "p1_state", "p2_state"];
-    match name {
+pub fn output_dependencies(unknown: u32) -> &'static [u32] {
+    use vr::*;
+    const ALL: &[u32] = &[P_S, P_O, F_EXT, X, V, P1_STATE, P2_STATE];
+    match unknown {
         // the states themselves (v is reported 0 while stuck, still a function of v only)
-        "x" => &["x"],
-        "v" | "F_s" | "der(x)" => &["v"],
+        X => &[X],
+        V | F_S | DER_X => &[V],
         // chamber pressures and flows: algebraic in v, p_s, p_o (incompressible) or the pressure
         // states and the port pressure (compressible)
-        "p1" => &["p_s", "p_o", "v", "p1_state"],
-        "p2" => &["p_s", "p_o", "v", "p2_state"],
-        "q1" => &["p_s", "p_o", "v", "p1_state"],
-        "q2" => &["p_s", "p_o", "v", "p2_state"],
-        "q_L" | "F_p" => &["p_s", "p_o", "v", "p1_state", "p2_state"],
+        P1 => &[P_S, P_O, V, P1_STATE],
+        P2 => &[P_S, P_O, V, P2_STATE],
+        Q1 => &[P_S, P_O, V, P1_STATE],
+        Q2 => &[P_S, P_O, V, P2_STATE],
+        Q_L | F_P => &[P_S, P_O, V, P1_STATE, P2_STATE],
         // compressible chamber dynamics: volumes (x), piston flow (v), port flow, leakage
-        "der(p1_state)" => &["p_s", "x", "v", "p1_state", "p2_state"],
-        "der(p2_state)" => &["p_o", "x", "v", "p1_state", "p2_state"],
+        DER_P1_STATE => &[P_S, X, V, P1_STATE, P2_STATE],
+        DER_P2_STATE => &[P_O, X, V, P1_STATE, P2_STATE],
         // the acceleration, the reaction while stuck and the mode (re-decided at events) see everything
-        "a" | "F_T" | "F_e" | "mode" | "der(v)" => ALL,
         _ => ALL,
     }
 }
 
 /// Dependencies of an initial unknown on the knowns of Initialization Mode (inputs and variables
-/// with initial="exact"), as variable names.
-pub fn initial_dependencies(name: &str) -> Vec<&'static str> {
-    const GEOMETRY: &[&str] = &["use_geometry", "R_i", "k", "L", "mu_oil"];
-    let names = |list: &[&'static str]| list.to_vec();
-    let with_geometry = |list: &[&'static str]| {
-        let mut v = list.to_vec();
-        v.extend_from_slice(GEOMETRY);
-        v
-    };
-    // c_h's knowns
-    const CH: &[&str] = &["A_p", "gamma", "R1", "R2", "G_L"];
-    let d = || {
-        let mut v = with_geometry(CH);
-        v.extend_from_slice(&["F0", "xi", "delta", "c"]);
-        v
-    };
-    let mut deps: Vec<&'static str> = match name {
-        "x" => names(&["x0"]),
-        "v" => names(&["v0"]),
-        "p1_state" => names(&["p1_0"]),
-        "p2_state" => names(&["p2_0"]),
-        "c_h" => with_geometry(CH),
-        "D" | "K1" | "K2" => d(),
-        "tau1" => {
-            let mut v = d();
-            v.push("M");
-            v
-        }
-        "zeta" => {
-            let mut v = d();
-            v.extend_from_slice(&["M", "K_o"]);
-            v
-        }
-        "omega_n" => names(&["M", "K_o"]),
-        "xi_cr" => {
-            let mut v = with_geometry(CH);
-            v.extend_from_slice(&["F0", "delta", "c"]);
-            v
-        }
-        "dps_min" => {
-            let mut v = with_geometry(CH);
-            v.push("F0");
-            v
-        }
-        "geo_A_p" | "geo_delta" | "geo_gamma" | "geo_G_L" => names(&["R_i", "k", "L", "mu_oil"]),
+/// with initial="exact"), as value references in ModelVariables order.
+pub fn initial_dependencies(unknown: u32) -> Vec<u32> {
+    use vr::*;
+    const GEOMETRY: &[u32] = &[USE_GEOMETRY, R_I, K, L, MU_OIL];
+    // c_h's knowns, with the geometry route that can replace A_p, gamma and G_L
+    const CH: &[u32] = &[A_P, GAMMA, R1, R2, G_L];
+    let list = |parts: &[&[u32]]| parts.concat();
+    let mut deps: Vec<u32> = match unknown {
+        X => vec![X0],
+        V => vec![V0],
+        P1_STATE => vec![P1_0],
+        P2_STATE => vec![P2_0],
+        C_H => list(&[CH, GEOMETRY]),
+        D | K1 | K2 => list(&[CH, GEOMETRY, &[F0, XI, DELTA, C]]),
+        TAU1 => list(&[CH, GEOMETRY, &[F0, XI, DELTA, C, M]]),
+        ZETA => list(&[CH, GEOMETRY, &[F0, XI, DELTA, C, M, K_O]]),
+        OMEGA_N => vec![M, K_O],
+        XI_CR => list(&[CH, GEOMETRY, &[F0, DELTA, C]]),
+        DPS_MIN => list(&[CH, GEOMETRY, &[F0]]),
+        GEO_A_P | GEO_DELTA | GEO_GAMMA | GEO_G_L => vec![R_I, K, L, MU_OIL],
         // the other outputs: the inputs and every physical parameter (not the tolerances)
         _ => VARIABLES
             .iter()
             .filter(|v| {
-                v.causality == Causality::Input
-                    || (v.causality == Causality::Parameter && !matches!(v.name, "rtol" | "atol"))
+                v.causality == Causality::Input || (v.causality == Causality::Parameter && !matches!(v.vr, RTOL | ATOL))
             })
-            .map(|v| v.name)
+            .map(|v| v.vr)
             .collect(),
     };
-    deps.sort_by_key(|n| index_of(n));
+    deps.sort_by_key(|&r| index_of(r));
     deps.dedup();
     deps
 }
@@ -295,13 +267,13 @@ pub fn initial_dependencies(name: &str) -> Vec<&'static str> {
 /// approx/calculated, and every calculated parameter.
 pub fn is_initial_unknown(v: &Var) -> bool {
     let calculated = matches!(v.initial, Some(Initial::Approx) | Some(Initial::Calculated));
-    let state_or_derivative = STATES.contains(&v.name) || DERIVATIVES.contains(&v.name);
+    let state_or_derivative = STATES.contains(&v.vr) || DERIVATIVES.contains(&v.vr);
     ((v.causality == Causality::Output || state_or_derivative) && calculated)
         || v.causality == Causality::CalculatedParameter
 }
 
-fn index_list(names: &[&str]) -> String {
-    let mut idx: Vec<usize> = names.iter().map(|n| index_of(n)).collect();
+fn index_list(vrs: &[u32]) -> String {
+    let mut idx: Vec<usize> = vrs.iter().map(|&r| index_of(r)).collect();
     idx.sort_unstable();
     idx.dedup();
     idx.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" ")
@@ -312,8 +284,8 @@ fn index_list(names: &[&str]) -> String {
 // ------------------------------------------------------------------------------------------------
 
 /// One ModelStructure `<Unknown index=".." dependencies=".."/>`.
-fn write_unknown(w: &mut Writer<Vec<u8>>, name: &str, dependencies: &[&str]) -> io::Result<()> {
-    let i = index_of(name).to_string();
+fn write_unknown(w: &mut Writer<Vec<u8>>, unknown: u32, dependencies: &[u32]) -> io::Result<()> {
+    let i = index_of(unknown).to_string();
     let d = index_list(dependencies);
     w.create_element("Unknown")
         .with_attribute(("index", i.as_str()))
@@ -334,7 +306,7 @@ fn write_variable(w: &mut Writer<Vec<u8>>, v: &Var) -> io::Result<()> {
     if let Some(i) = v.initial {
         sv = sv.with_attribute(("initial", initial(i)));
     }
-    let der = v.derivative.map(|s| index_of(s).to_string());
+    let der = v.derivative.map(|s| index_of(by_name(s).expect("declared state").vr).to_string());
     sv.write_inner_content(|w| {
         let mut el = w.create_element(type_name(v));
         if let Some(d) = &der {
@@ -488,19 +460,19 @@ fn write_all(w: &mut Writer<Vec<u8>>, guid: &str) -> io::Result<()> {
             w.create_element("ModelStructure").write_inner_content(|w| {
                 w.create_element("Outputs").write_inner_content(|w| {
                     for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output) {
-                        write_unknown(w, v.name, output_dependencies(v.name))?;
+                        write_unknown(w, v.vr, output_dependencies(v.vr))?;
                     }
                     Ok(())
                 })?;
                 w.create_element("Derivatives").write_inner_content(|w| {
-                    for name in DERIVATIVES {
-                        write_unknown(w, name, output_dependencies(name))?;
+                    for d in DERIVATIVES {
+                        write_unknown(w, d, output_dependencies(d))?;
                     }
                     Ok(())
                 })?;
                 w.create_element("InitialUnknowns").write_inner_content(|w| {
                     for v in VARIABLES.iter().filter(|v| is_initial_unknown(v)) {
-                        write_unknown(w, v.name, &initial_dependencies(v.name))?;
+                        write_unknown(w, v.vr, &initial_dependencies(v.vr))?;
                     }
                     Ok(())
                 })?;
@@ -523,6 +495,7 @@ pub fn model_description_xml(guid: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::variables::by_vr;
 
     #[test]
     fn guid_is_deterministic_and_well_formed() {
@@ -545,15 +518,11 @@ mod tests {
 
     #[test]
     fn dependencies_are_inputs_or_states() {
-        for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output || DERIVATIVES.contains(&v.name)) {
-            for n in output_dependencies(v.name) {
-                let k = VARIABLES.iter().find(|x| x.name == *n).unwrap_or_else(|| panic!("{n}"));
-                assert!(k.causality == Causality::Input || STATES.contains(n), "{} depends on {n}", v.name);
+        for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output || DERIVATIVES.contains(&v.vr)) {
+            for &n in output_dependencies(v.vr) {
+                let k = by_vr(n).unwrap_or_else(|| panic!("vr {n}"));
+                assert!(k.causality == Causality::Input || STATES.contains(&n), "{} depends on {}", v.name, k.name);
             }
-        }
-        for (s, d) in STATES.iter().zip(DERIVATIVES) {
-            let dv = VARIABLES.iter().find(|x| x.name == d).unwrap();
-            assert_eq!(dv.derivative, Some(*s));
         }
     }
 
@@ -561,12 +530,13 @@ mod tests {
     fn initial_dependencies_are_knowns() {
         for v in VARIABLES {
             if is_initial_unknown(v) {
-                for n in initial_dependencies(v.name) {
-                    let k = VARIABLES.iter().find(|x| x.name == n).unwrap();
+                for n in initial_dependencies(v.vr) {
+                    let k = by_vr(n).unwrap();
                     assert!(
                         k.causality == Causality::Input || k.initial == Some(Initial::Exact),
-                        "{} depends on {n}, which is not a known",
-                        v.name
+                        "{} depends on {}, which is not a known",
+                        v.name,
+                        k.name
                     );
                 }
             }

@@ -1,0 +1,58 @@
+//! Co-Simulation: fmi2DoStep on the model's own integrators (input derivatives and output
+//! derivatives are in [`super::values`], the status getters in the Co-Simulation exports).
+
+use crate::model;
+
+use super::error::{FmiError, FmiResult};
+use super::instance::Instance;
+use super::state::{Status, StepStatus};
+
+impl Instance {
+    /// fmi2DoStep from `tc` (which must be the FMU's time) over `h`: the model advances to
+    /// `tc + h`, locating every event on the way. A step the integrator cannot complete is
+    /// fmi2Discard with the time reached (fmi2LastSuccessfulTime).
+    pub fn do_step(&mut self, tc: f64, h: f64) -> FmiResult<Status> {
+        if !tc.is_finite() {
+            return Err(FmiError::NonFinite { what: "currentCommunicationPoint".into(), value: tc });
+        }
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(FmiError::BadStepSize { value: h });
+        }
+        let now = self.time();
+        let tol = 1e-9 * now.abs().max(1.0) + 1e-12;
+        if (tc - now).abs() > tol {
+            return Err(FmiError::TimeMismatch { given: tc, expected: now });
+        }
+        let target = tc + h;
+        if let Some(stop) = self.s.stop_time {
+            if target > stop + 1e-9 * stop.abs().max(1.0) + 1e-12 {
+                return Err(FmiError::PastStopTime { target, stop });
+            }
+        }
+        let start = self.s.start_time;
+        let m = self.model.as_mut().expect("stepComplete has a model");
+        let t_end = (target - start).max(m.time());
+        let r = m.advance(t_end);
+        let reached = start + m.time();
+        self.s.u = m.inputs();
+        match r {
+            Ok(_) => {
+                self.flush_events();
+                self.s.last_successful_time = reached;
+                let status = self.vacuum_check();
+                self.s.last_step_status = if status == Status::Ok { StepStatus::Ok } else { StepStatus::Warning };
+                Ok(status)
+            }
+            Err(e @ (model::ModelError::StepLimit { .. } | model::ModelError::Solver { .. })) => {
+                self.flush_events();
+                self.s.last_successful_time = reached;
+                self.s.last_step_status = StepStatus::Discard;
+                Err(FmiError::StepFailed { error: e, reached })
+            }
+            Err(e) => {
+                self.s.last_step_status = StepStatus::Error;
+                Err(e.into())
+            }
+        }
+    }
+}

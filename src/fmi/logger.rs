@@ -1,0 +1,69 @@
+//! The master's logger: the log categories (declared with the modelDescription.xml) and their
+//! switches. Every message goes through [`Logger::log`] with the constant format "%s".
+
+use std::ffi::{c_char, CString};
+
+use fmi_sys::fmi2 as sys;
+
+use crate::model_description::LOG_CATEGORIES;
+
+/// Log categories (indices into [`LOG_CATEGORIES`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LogCat {
+    Events = 0,
+    StatusWarning = 1,
+    StatusError = 2,
+    All = 3,
+}
+
+/// The number of log categories.
+pub const N_CATEGORIES: usize = LOG_CATEGORIES.len();
+
+/// The master's logger with the category switches.
+pub struct Logger {
+    callback: sys::fmi2CallbackLogger,
+    env: sys::fmi2ComponentEnvironment,
+    name: CString,
+    pub enabled: [bool; N_CATEGORIES],
+    initial: [bool; N_CATEGORIES],
+}
+
+impl Logger {
+    pub fn new(callback: sys::fmi2CallbackLogger, env: sys::fmi2ComponentEnvironment, name: CString, on: bool) -> Self {
+        Logger { callback, env, name, enabled: [on; N_CATEGORIES], initial: [on; N_CATEGORIES] }
+    }
+
+    pub fn name(&self) -> &str {
+        self.name.to_str().unwrap_or("?")
+    }
+
+    pub fn is_on(&self, cat: LogCat) -> bool {
+        self.enabled[cat as usize]
+    }
+
+    /// Send a message when its category is enabled. The message is always the argument of a
+    /// constant "%s" format.
+    pub fn log(&self, status: sys::fmi2Status, cat: LogCat, msg: &str) {
+        if !self.is_on(cat) {
+            return;
+        }
+        self.emit(status, cat, msg);
+    }
+
+    /// Send regardless of the switches (used only where no instance exists yet).
+    pub fn emit(&self, status: sys::fmi2Status, cat: LogCat, msg: &str) {
+        let Some(cb) = self.callback else { return };
+        let category = CString::new(LOG_CATEGORIES[cat as usize].0).expect("no NUL");
+        let message = CString::new(msg.replace('\0', " ")).expect("NULs replaced");
+        const FMT: &[u8] = b"%s\0";
+        // SAFETY: all strings are NUL-terminated and live across the call; the logger is the
+        // master's variadic function and receives exactly one char* for the "%s".
+        unsafe {
+            cb(self.env, self.name.as_ptr(), status, category.as_ptr(), FMT.as_ptr() as *const c_char, message.as_ptr())
+        }
+    }
+
+    pub fn reset(&mut self) {
+        self.enabled = self.initial;
+    }
+}

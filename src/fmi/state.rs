@@ -1,0 +1,203 @@
+//! The FMI 2.0 state machines: the interfaces, the states (phases) of an instance, and which
+//! function may be called in which state ([`allowed`]): the Co-Simulation table of the standard's
+//! section 4.2.4 and the Model Exchange table of section 3.2.3. The boundary checks every call
+//! against these masks before the function's body runs.
+
+use fmi_sys::fmi2 as sys;
+
+/// The interface an instance was created for (fmi2Instantiate's fmuType).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Interface {
+    CoSimulation = 1,
+    ModelExchange = 2,
+}
+
+impl Interface {
+    /// The bit of this interface in the [`allowed`] masks.
+    pub const fn bit(self) -> u16 {
+        match self {
+            Interface::CoSimulation => 1 << 14,
+            Interface::ModelExchange => 1 << 15,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "Co-Simulation",
+            Interface::ModelExchange => "Model Exchange",
+        }
+    }
+    pub fn from_u8(x: u8) -> Option<Interface> {
+        match x {
+            1 => Some(Interface::CoSimulation),
+            2 => Some(Interface::ModelExchange),
+            _ => None,
+        }
+    }
+}
+
+/// States of the FMI 2.0 state machines: Co-Simulation (fmi2 standard, section 4.2.4) and Model
+/// Exchange (section 3.2.3). Instantiated, InitializationMode, Terminated, Error and Fatal are
+/// common; StepComplete/StepFailed/StepCanceled are Co-Simulation only, EventMode and
+/// ContinuousTimeMode Model Exchange only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Phase {
+    Instantiated = 1,
+    InitializationMode = 2,
+    /// slaveInitialized / stepComplete.
+    StepComplete = 3,
+    StepFailed = 4,
+    StepCanceled = 5,
+    Terminated = 6,
+    Error = 7,
+    Fatal = 8,
+    EventMode = 9,
+    ContinuousTimeMode = 10,
+}
+
+impl Phase {
+    pub const fn bit(self) -> u16 {
+        1 << (self as u8)
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Instantiated => "instantiated",
+            Phase::InitializationMode => "initializationMode",
+            Phase::StepComplete => "stepComplete",
+            Phase::StepFailed => "stepFailed",
+            Phase::StepCanceled => "stepCanceled",
+            Phase::Terminated => "terminated",
+            Phase::Error => "error",
+            Phase::Fatal => "fatal",
+            Phase::EventMode => "eventMode",
+            Phase::ContinuousTimeMode => "continuousTimeMode",
+        }
+    }
+    pub fn from_u8(x: u8) -> Option<Phase> {
+        Some(match x {
+            1 => Phase::Instantiated,
+            2 => Phase::InitializationMode,
+            3 => Phase::StepComplete,
+            4 => Phase::StepFailed,
+            5 => Phase::StepCanceled,
+            6 => Phase::Terminated,
+            7 => Phase::Error,
+            8 => Phase::Fatal,
+            9 => Phase::EventMode,
+            10 => Phase::ContinuousTimeMode,
+            _ => return None,
+        })
+    }
+    /// After fmi2ExitInitializationMode (the model exists).
+    pub fn initialized(self) -> bool {
+        matches!(
+            self,
+            Phase::StepComplete
+                | Phase::StepFailed
+                | Phase::StepCanceled
+                | Phase::Terminated
+                | Phase::EventMode
+                | Phase::ContinuousTimeMode
+        )
+    }
+    /// Whether an instance of this interface can be in this state.
+    pub fn belongs_to(self, i: Interface) -> bool {
+        match self {
+            Phase::StepComplete | Phase::StepFailed | Phase::StepCanceled => i == Interface::CoSimulation,
+            Phase::EventMode | Phase::ContinuousTimeMode => i == Interface::ModelExchange,
+            _ => true,
+        }
+    }
+}
+
+/// Which interfaces and states each function may be called in: the FMI 2.0 Co-Simulation and
+/// Model Exchange state tables. A mask holds the bits of the allowed phases and of the interfaces
+/// ([`Interface::bit`]) the function belongs to.
+pub mod allowed {
+    use super::Interface;
+    use super::Phase::*;
+    const I: u16 = Instantiated.bit();
+    const N: u16 = InitializationMode.bit();
+    const C: u16 = StepComplete.bit();
+    const F: u16 = StepFailed.bit();
+    const X: u16 = StepCanceled.bit();
+    const T: u16 = Terminated.bit();
+    const E: u16 = Error.bit();
+    const EV: u16 = EventMode.bit();
+    const CT: u16 = ContinuousTimeMode.bit();
+    /// Co-Simulation / Model Exchange functions.
+    const CS: u16 = Interface::CoSimulation.bit();
+    const ME: u16 = Interface::ModelExchange.bit();
+    const BOTH: u16 = CS | ME;
+
+    pub const SET_DEBUG_LOGGING: u16 = BOTH | I | N | C | F | X | T | E | EV | CT;
+    pub const SETUP_EXPERIMENT: u16 = BOTH | I;
+    pub const ENTER_INITIALIZATION_MODE: u16 = BOTH | I;
+    pub const EXIT_INITIALIZATION_MODE: u16 = BOTH | N;
+    pub const TERMINATE: u16 = BOTH | C | F | X | EV | CT;
+    pub const RESET: u16 = BOTH | I | N | C | F | X | T | E | EV | CT;
+    pub const GET: u16 = BOTH | N | C | F | X | T | E | EV | CT;
+    /// fmi2SetReal (in continuousTimeMode only inputs, checked by the setter).
+    pub const SET_REAL: u16 = BOTH | I | N | C | EV | CT;
+    /// fmi2SetInteger/Boolean/String: not in continuousTimeMode.
+    pub const SET: u16 = BOTH | I | N | C | EV;
+    pub const FMU_STATE: u16 = BOTH | I | N | C | F | X | T | E | EV | CT;
+    pub const DIRECTIONAL_DERIVATIVE: u16 = BOTH | N | C | F | X | T | E | EV | CT;
+    // ---- Co-Simulation only
+    pub const SET_INPUT_DERIVATIVES: u16 = CS | I | N | C;
+    pub const GET_OUTPUT_DERIVATIVES: u16 = CS | C | F | X | T | E;
+    pub const DO_STEP: u16 = CS | C;
+    /// fmi2CancelStep is only meaningful in stepInProgress, which this synchronous FMU never
+    /// enters: it is accepted for a reason-giving fmi2Error in every state.
+    pub const CANCEL_STEP: u16 = CS | I | N | C | F | X | T | E;
+    pub const GET_STATUS: u16 = CS | C | F | X | T;
+    // ---- Model Exchange only
+    pub const ENTER_EVENT_MODE: u16 = ME | EV | CT;
+    pub const NEW_DISCRETE_STATES: u16 = ME | EV;
+    pub const ENTER_CONTINUOUS_TIME_MODE: u16 = ME | EV;
+    pub const COMPLETED_INTEGRATOR_STEP: u16 = ME | CT;
+    pub const SET_TIME: u16 = ME | EV | CT;
+    pub const SET_CONTINUOUS_STATES: u16 = ME | CT;
+    pub const GET_EVENT_INDICATORS: u16 = ME | N | EV | CT | T | E;
+    pub const GET_CONTINUOUS_STATES: u16 = ME | N | EV | CT | T | E;
+    pub const GET_DERIVATIVES: u16 = ME | EV | CT | T | E;
+    pub const GET_NOMINALS: u16 = ME | I | EV | CT | T | E;
+}
+
+/// A successful call's status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    Warning,
+}
+
+/// The status of the last fmi2DoStep (for fmi2GetStatus(fmi2DoStepStatus)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum StepStatus {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+}
+
+impl StepStatus {
+    pub fn from_u8(x: u8) -> Option<Self> {
+        Some(match x {
+            0 => StepStatus::Ok,
+            1 => StepStatus::Warning,
+            2 => StepStatus::Discard,
+            3 => StepStatus::Error,
+            _ => return None,
+        })
+    }
+    pub fn to_fmi(self) -> sys::fmi2Status {
+        match self {
+            StepStatus::Ok => sys::fmi2Status_fmi2OK,
+            StepStatus::Warning => sys::fmi2Status_fmi2Warning,
+            StepStatus::Discard => sys::fmi2Status_fmi2Discard,
+            StepStatus::Error => sys::fmi2Status_fmi2Error,
+        }
+    }
+}

@@ -1,0 +1,435 @@
+//! Value access: every value reference mapped to where its value lives (the inputs and parameters
+//! as set, the model's outputs, the linear analysis and geometry route, the Model Exchange states
+//! and derivatives), generated from the one declaration per variable
+//! ([`hydraulic_actuator_meta::for_each_variable!`]); fmi2Get*/fmi2Set* with their checks, all or
+//! nothing; and fmi2GetDirectionalDerivative.
+
+use crate::model::actuator::ME_STATES;
+use crate::model::params::Geometry;
+use crate::model::{self, geometry, Inputs, Linear, Outputs, Params};
+use crate::variables::{self as vars, Causality, Var, VarType, Variability};
+
+use super::error::{FmiError, FmiResult};
+use super::instance::Instance;
+use super::state::{Interface, Phase, Status};
+
+/// A model value as the f64 that get/set moves.
+trait AsF64: Copy {
+    fn as_f64(self) -> f64;
+}
+
+impl AsF64 for f64 {
+    fn as_f64(self) -> f64 {
+        self
+    }
+}
+
+impl AsF64 for i32 {
+    fn as_f64(self) -> f64 {
+        self as f64
+    }
+}
+
+/// The source of a calculated parameter, by the name its declaration gives.
+macro_rules! calculated_source {
+    (linear, $linear:expr, $geometry:expr) => {
+        $linear
+    };
+    (geometry, $linear:expr, $geometry:expr) => {
+        $geometry
+    };
+}
+
+/// The source of a local variable, by the name its declaration gives.
+macro_rules! local_source {
+    (states, $states:expr, $derivatives:expr) => {
+        $states
+    };
+    (derivatives, $states:expr, $derivatives:expr) => {
+        $derivatives
+    };
+}
+
+/// The mapping functions from the declarations.
+macro_rules! define_access {
+    (
+        inputs { $( { $I:ident, $input:ident, $($i:tt)* } ),* $(,)? }
+        outputs { $( { $O:ident, $output:ident, $($o:tt)* } ),* $(,)? }
+        parameters { $($p:tt)* }
+        calculated { $( { $C:ident, $csrc:ident . $calc:ident, $($c:tt)* } ),* $(,)? }
+        locals { $( { $LV:ident, $lsrc:ident [ $li:literal ], $($l:tt)* } ),* $(,)? }
+    ) => {
+        /// An input's value.
+        fn input_get(u: &Inputs, r: u32) -> Option<f64> {
+            match r {
+                $( vars::vr::$I => Some(u.$input), )*
+                _ => None,
+            }
+        }
+
+        /// Where an input's value lives.
+        fn input_slot(u: &mut Inputs, r: u32) -> Option<&mut f64> {
+            match r {
+                $( vars::vr::$I => Some(&mut u.$input), )*
+                _ => None,
+            }
+        }
+
+        /// An output (`mode` as f64) from the model's outputs.
+        pub fn output_get(o: &Outputs, r: u32) -> Option<f64> {
+            match r {
+                $( vars::vr::$O => Some(AsF64::as_f64(o.$output)), )*
+                _ => None,
+            }
+        }
+
+        /// A calculated parameter from the linear analysis or the geometry route.
+        fn calculated_get(l: &Linear, g: &Geometry, r: u32) -> Option<f64> {
+            match r {
+                $( vars::vr::$C => Some(calculated_source!($csrc, l, g).$calc), )*
+                _ => None,
+            }
+        }
+
+        /// Whether a calculated parameter comes from the linear analysis (which needs valid parameters).
+        fn from_linear_analysis(r: u32) -> bool {
+            match r {
+                $( vars::vr::$C => stringify!($csrc) == "linear", )*
+                _ => false,
+            }
+        }
+
+        /// A local variable from the Model Exchange states and derivatives.
+        fn local_get(states: &[f64; ME_STATES], derivatives: &[f64; ME_STATES], r: u32) -> Option<f64> {
+            match r {
+                $( vars::vr::$LV => Some(local_source!($lsrc, states, derivatives)[$li]), )*
+                _ => None,
+            }
+        }
+    };
+}
+
+hydraulic_actuator_meta::for_each_variable!(define_access);
+
+/// The geometry route's values, or zeros when R_i, k, L, mu_oil break the route's rules.
+pub fn geometry_or_zero(p: &Params) -> Geometry {
+    let ok = p.r_i > 0.0
+        && p.r_i.is_finite()
+        && p.k > 0.0
+        && p.k < 1.0
+        && p.l > 0.0
+        && p.l.is_finite()
+        && p.mu_oil > 0.0
+        && p.mu_oil.is_finite();
+    let g =
+        if ok { geometry(p.r_i, p.k, p.l, p.mu_oil) } else { Geometry { a_p: 0.0, delta: 0.0, gamma: 0.0, g_l: 0.0 } };
+    let z = |x: f64| if x.is_finite() { x } else { 0.0 };
+    Geometry { a_p: z(g.a_p), delta: z(g.delta), gamma: z(g.gamma), g_l: z(g.g_l) }
+}
+
+/// The FMI type family a get/set function handles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Family {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl Family {
+    fn name(self) -> &'static str {
+        match self {
+            Family::Real => "Real",
+            Family::Integer => "Integer",
+            Family::Boolean => "Boolean",
+            Family::String => "String",
+        }
+    }
+    fn accepts(self, t: VarType) -> bool {
+        matches!(
+            (self, t),
+            (Family::Real, VarType::Real)
+                | (Family::Integer, VarType::Integer)
+                | (Family::Integer, VarType::Enumeration(_))
+                | (Family::Boolean, VarType::Boolean)
+        )
+    }
+}
+
+fn type_label(t: VarType) -> &'static str {
+    match t {
+        VarType::Real => "Real",
+        VarType::Integer => "Integer",
+        VarType::Boolean => "Boolean",
+        VarType::Enumeration(_) => "Enumeration",
+    }
+}
+
+/// Look a VR up and check its type.
+pub fn lookup(r: u32, fam: Family) -> FmiResult<&'static Var> {
+    let v = vars::by_vr(r).ok_or(FmiError::UnknownVr { vr: r })?;
+    if !fam.accepts(v.ty) {
+        return Err(FmiError::WrongType { name: v.name, actual: type_label(v.ty), expected: fam.name() });
+    }
+    Ok(v)
+}
+
+/// Lazily computed values for one get call.
+#[derive(Default)]
+struct Cache {
+    outputs: Option<Outputs>,
+    linear: Option<Linear>,
+    me: Option<([f64; ME_STATES], [f64; ME_STATES])>,
+}
+
+impl Instance {
+    fn outputs_now(&self, cache: &mut Cache) -> FmiResult<Outputs> {
+        if let Some(o) = cache.outputs {
+            return Ok(o);
+        }
+        let o = self.with_model(|m| m.outputs())?;
+        cache.outputs = Some(o);
+        Ok(o)
+    }
+
+    fn linear_now(&self, cache: &mut Cache) -> FmiResult<Linear> {
+        if let Some(l) = cache.linear {
+            return Ok(l);
+        }
+        let l = match &self.model {
+            Some(m) => m.linear(),
+            None => model::linear(&self.s.params.resolve()?),
+        };
+        cache.linear = Some(l);
+        Ok(l)
+    }
+
+    fn me_now(&self, cache: &mut Cache) -> FmiResult<([f64; ME_STATES], [f64; ME_STATES])> {
+        if let Some(x) = cache.me {
+            return Ok(x);
+        }
+        let x = self.with_model(|m| (m.me_states(), m.me_derivatives()))?;
+        cache.me = Some(x);
+        Ok(x)
+    }
+
+    fn read(&self, v: &'static Var, cache: &mut Cache) -> FmiResult<f64> {
+        let x = match v.causality {
+            Causality::Input => input_get(&self.s.u, v.vr),
+            Causality::Parameter => self.s.params.get(v.vr),
+            Causality::Output => output_get(&self.outputs_now(cache)?, v.vr),
+            Causality::CalculatedParameter => {
+                let g = geometry_or_zero(&self.s.params);
+                let l = if from_linear_analysis(v.vr) { self.linear_now(cache)? } else { Linear::default() };
+                calculated_get(&l, &g, v.vr)
+            }
+            Causality::Local => {
+                let (states, derivatives) = self.me_now(cache)?;
+                local_get(&states, &derivatives, v.vr)
+            }
+        };
+        x.ok_or(FmiError::UnknownVr { vr: v.vr })
+    }
+
+    /// Values of `vrs` (type family checked) as f64; all or nothing.
+    pub fn get_values(&self, vrs: &[u32], fam: Family) -> FmiResult<Vec<f64>> {
+        let mut out = vec![0.0; vrs.len()];
+        self.get_into(vrs, fam, |i, x| out[i] = x)?;
+        Ok(out)
+    }
+
+    /// Values of `vrs` passed to `put(position, value)`, without allocating. Every VR is checked
+    /// before the first value is passed on (all or nothing).
+    pub fn get_into(&self, vrs: &[u32], fam: Family, mut put: impl FnMut(usize, f64)) -> FmiResult<()> {
+        for &r in vrs {
+            lookup(r, fam)?;
+        }
+        let mut cache = Cache::default();
+        for (i, &r) in vrs.iter().enumerate() {
+            let x = self.read(lookup(r, fam)?, &mut cache)?;
+            put(i, x);
+        }
+        Ok(())
+    }
+
+    /// Set `vrs` to `values`; all or nothing (a rejected call leaves every old value).
+    pub fn set_values(&mut self, vrs: &[u32], values: &[f64], fam: Family) -> FmiResult<Status> {
+        self.set_values_with(vrs, |i| values[i], fam)
+    }
+
+    /// Whether `v` may be set to `x` now (type family already checked).
+    fn check_settable(&self, v: &'static Var, x: f64) -> FmiResult<()> {
+        if !x.is_finite() {
+            return Err(FmiError::NonFinite { what: format!("value of {}", v.name), value: x });
+        }
+        if self.s.phase == Phase::ContinuousTimeMode && v.causality != Causality::Input {
+            return Err(FmiError::NotSettable {
+                name: v.name,
+                reason: "in continuousTimeMode only inputs can be set (parameters in eventMode)",
+            });
+        }
+        match v.causality {
+            Causality::Input => Ok(()),
+            Causality::Parameter => {
+                if self.s.phase.initialized() && v.variability != Variability::Tunable {
+                    return Err(FmiError::NotSettable {
+                        name: v.name,
+                        reason: "it is a fixed parameter: set it before fmi2ExitInitializationMode",
+                    });
+                }
+                if let VarType::Enumeration(_) | VarType::Integer = v.ty {
+                    if x != x.trunc() || x.abs() > i32::MAX as f64 {
+                        return Err(FmiError::NotAnInteger { name: v.name, value: x });
+                    }
+                }
+                Ok(())
+            }
+            Causality::Output => Err(FmiError::NotSettable { name: v.name, reason: "it is an output" }),
+            Causality::CalculatedParameter => {
+                Err(FmiError::NotSettable { name: v.name, reason: "it is a calculated parameter" })
+            }
+            Causality::Local => Err(FmiError::NotSettable { name: v.name, reason: "it is a local variable" }),
+        }
+    }
+
+    /// Set `vrs[i]` to `value(i)`, without allocating; all or nothing. The parameters are copied
+    /// only when a parameter is among `vrs`.
+    pub fn set_values_with(&mut self, vrs: &[u32], value: impl Fn(usize) -> f64, fam: Family) -> FmiResult<Status> {
+        let mut any_param = false;
+        for (i, &r) in vrs.iter().enumerate() {
+            let v = lookup(r, fam)?;
+            self.check_settable(v, value(i))?;
+            any_param |= v.causality == Causality::Parameter;
+        }
+        let mut u = self.s.u;
+        let mut inputs_changed = false;
+        let mut params = any_param.then_some(self.s.params);
+        for (i, &r) in vrs.iter().enumerate() {
+            let x = value(i);
+            if let Some(slot) = input_slot(&mut u, r) {
+                *slot = x;
+                inputs_changed = true;
+            } else if let Some(p) = params.as_mut() {
+                p.set(r, x);
+            }
+        }
+        let mut warning = None;
+        if let Some(m) = self.model.as_mut() {
+            if let Some(p) = params {
+                m.set_params(p)?; // validated; nothing changes on error
+                warning = m.divergence_warning();
+            }
+            if inputs_changed {
+                if self.s.interface == Interface::ModelExchange {
+                    // the mode changes only in fmi2NewDiscreteStates
+                    m.me_set_inputs(u)?;
+                } else {
+                    m.set_inputs(u, self.s.du)?;
+                }
+            }
+        }
+        if let Some(p) = params {
+            self.s.params = p;
+        }
+        self.s.u = u;
+        self.flush_events();
+        Ok(match warning {
+            Some(w) => self.warn(&format!("tuned parameters: {w}")),
+            None => Status::Ok,
+        })
+    }
+
+    /// Record input derivatives (fmi2SetRealInputDerivatives, order 1 only).
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> FmiResult<Status> {
+        let mut du = self.s.du;
+        for ((&r, &order), &x) in vrs.iter().zip(orders).zip(values) {
+            let v = lookup(r, Family::Real)?;
+            if v.causality != Causality::Input {
+                return Err(FmiError::WrongCausality {
+                    name: v.name,
+                    vr: r,
+                    needed: "an input (only inputs have input derivatives)",
+                });
+            }
+            if order != 1 {
+                return Err(FmiError::UnsupportedOrder { name: v.name, order, max: 1 });
+            }
+            if !x.is_finite() {
+                return Err(FmiError::NonFinite { what: format!("derivative of {}", v.name), value: x });
+            }
+            *input_slot(&mut du, r).expect("input VR") = x;
+        }
+        if let Some(m) = self.model.as_mut() {
+            m.set_inputs(self.s.u, du)?;
+        }
+        self.s.du = du;
+        self.flush_events();
+        Ok(Status::Ok)
+    }
+
+    /// fmi2GetRealOutputDerivatives (order 1, exact along the trajectory).
+    pub fn get_output_derivatives(&self, vrs: &[u32], orders: &[i32]) -> FmiResult<Vec<f64>> {
+        let Some(m) = &self.model else {
+            return Err(FmiError::NotInitialized { what: "output derivatives" });
+        };
+        let der = m.output_derivatives();
+        let mut out = Vec::with_capacity(vrs.len());
+        for (&r, &order) in vrs.iter().zip(orders) {
+            let v = lookup(r, Family::Real)?;
+            if v.causality != Causality::Output {
+                return Err(FmiError::WrongCausality { name: v.name, vr: r, needed: "an output" });
+            }
+            if order != 1 {
+                return Err(FmiError::UnsupportedOrder { name: v.name, order, max: 1 });
+            }
+            out.push(output_get(&der, r).expect("real output"));
+        }
+        Ok(out)
+    }
+
+    /// fmi2GetDirectionalDerivative: unknowns are real outputs or state derivatives; knowns are
+    /// inputs and (Model Exchange) continuous states. Exact, in the current mode.
+    pub fn directional_derivative(&self, unknowns: &[u32], knowns: &[u32], dv_known: &[f64]) -> FmiResult<Vec<f64>> {
+        let mut seed_states = [0.0; ME_STATES];
+        let mut seed_inputs = Inputs::default();
+        for (&r, &d) in knowns.iter().zip(dv_known) {
+            let v = lookup(r, Family::Real)?;
+            if !d.is_finite() {
+                return Err(FmiError::NonFinite { what: format!("dvKnown of {}", v.name), value: d });
+            }
+            let state = vars::STATES.iter().position(|&s| s == r);
+            if let Some(slot) = input_slot(&mut seed_inputs, r) {
+                *slot += d;
+            } else if let (Some(k), true) = (state, self.is_me()) {
+                seed_states[k] += d;
+            } else {
+                let needed = if self.is_me() {
+                    "an input or a continuous state (as known)"
+                } else {
+                    "an input (as known; a Co-Simulation instance has no visible states)"
+                };
+                return Err(FmiError::WrongCausality { name: v.name, vr: r, needed });
+            }
+        }
+        // The model's directional derivative: the state derivatives, then the real outputs x..F_p.
+        let first_output = vars::OUTPUTS[0].vr;
+        let mut slots = Vec::with_capacity(unknowns.len());
+        for &r in unknowns {
+            let v = lookup(r, Family::Real)?;
+            let slot = if v.causality == Causality::Output {
+                ME_STATES + (r - first_output) as usize
+            } else if let Some(k) = vars::DERIVATIVES.iter().position(|&d| d == r) {
+                k
+            } else {
+                return Err(FmiError::WrongCausality {
+                    name: v.name,
+                    vr: r,
+                    needed: "a real output or a state derivative (as unknown)",
+                });
+            };
+            slots.push(slot);
+        }
+        let (dder, dout) = self.with_model(|m| m.directional_derivative(seed_states, seed_inputs))?;
+        Ok(slots.iter().map(|&k| if k < ME_STATES { dder[k] } else { dout[k - ME_STATES] }).collect())
+    }
+}
