@@ -2,43 +2,26 @@
 //! fmi2GetInteger outputs) allocates nothing once running, with logging off, for both
 //! the incompressible and the compressible model.
 
-mod common;
+mod support {
+    pub mod alloc;
+    pub mod logger;
+}
 
-use std::ffi::{c_char, c_void, CString};
+use std::ffi::{c_char, CString};
 
 use fmi_sys::fmi2 as sys;
 use hydraulic_actuator::fmi::*;
 use hydraulic_actuator::variables::vr;
+use support::logger::Log;
 
 #[global_allocator]
-static GLOBAL: common::Counting = common::Counting;
-
-unsafe extern "C" fn quiet_logger(
-    _: *mut c_void,
-    _: sys::fmi2String,
-    _: sys::fmi2Status,
-    _: sys::fmi2String,
-    _: sys::fmi2String,
-) {
-}
+static GLOBAL: support::alloc::Counting = support::alloc::Counting;
 
 #[test]
 fn do_step_loop_allocates_nothing() {
-    type Fixed = unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String);
-    // SAFETY: the logger is never called with logging off; its first five arguments match.
-    let logger: sys::fmi2CallbackLogger = unsafe {
-        Some(std::mem::transmute::<
-            Fixed,
-            unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String, ...),
-        >(quiet_logger))
-    };
-    let callbacks = sys::fmi2CallbackFunctions {
-        logger,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    // Logging is off: the recording logger must stay silent (checked at the end).
+    let log = Log::new();
+    let callbacks = log.callbacks();
     let name = CString::new("no_alloc").unwrap();
     let guid = CString::new(hydraulic_actuator::model_description::guid()).unwrap();
     for compressible in [0, 1] {
@@ -72,11 +55,11 @@ fn do_step_loop_allocates_nothing() {
             for k in 0..10 {
                 run(k);
             }
-            let before = common::allocations();
+            let before = support::alloc::allocations();
             for k in 10..3000 {
                 run(k);
             }
-            let after = common::allocations();
+            let after = support::alloc::allocations();
             assert!(y.iter().all(|v| v.is_finite()));
             assert_eq!(
                 after - before,
@@ -87,4 +70,5 @@ fn do_step_loop_allocates_nothing() {
             fmi2FreeInstance(c);
         }
     }
+    assert_eq!(log.messages(), vec![], "logging is off");
 }

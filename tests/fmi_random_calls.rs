@@ -5,7 +5,7 @@
 //! show as fmi2Fatal), every status must be a valid fmi2Status, and after fmi2Reset the instance
 //! must simulate correctly again.
 
-use std::ffi::{c_char, c_void, CString};
+use std::ffi::{c_char, CString};
 
 use fmi_sys::fmi2 as sys;
 use hydraulic_actuator::fmi::*;
@@ -15,37 +15,12 @@ const OK: sys::fmi2Status = 0;
 const ERROR: sys::fmi2Status = 3;
 const FATAL: sys::fmi2Status = 4;
 
-unsafe extern "C" fn quiet_logger(
-    _: *mut c_void,
-    _: sys::fmi2String,
-    _: sys::fmi2Status,
-    _: sys::fmi2String,
-    _: sys::fmi2String,
-) {
+mod support {
+    pub mod logger;
+    pub mod rng;
 }
-
-fn callbacks() -> sys::fmi2CallbackFunctions {
-    type Fixed = unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String);
-    // SAFETY: the FMU calls the logger as logger(env, name, status, category, "%s", msg); the
-    // receiver ignores everything, and the first five arguments have the same ABI.
-    let logger: sys::fmi2CallbackLogger = unsafe {
-        Some(std::mem::transmute::<
-            Fixed,
-            unsafe extern "C" fn(*mut c_void, sys::fmi2String, sys::fmi2Status, sys::fmi2String, sys::fmi2String, ...),
-        >(quiet_logger))
-    };
-    sys::fmi2CallbackFunctions {
-        logger,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    }
-}
-
-#[path = "support/rng.rs"]
-mod rng;
-use rng::Rng;
+use support::logger::Log;
+use support::rng::Rng;
 
 impl Rng {
     fn below(&mut self, n: u64) -> u64 {
@@ -76,7 +51,8 @@ fn check(s: sys::fmi2Status, what: &str, seed: u64, k: usize) {
 }
 
 unsafe fn storm(ty: sys::fmi2Type, seed: u64, calls: usize) {
-    let cb = callbacks();
+    let log = Log::new();
+    let cb = log.callbacks();
     let name = CString::new("storm").unwrap();
     let guid = CString::new(hydraulic_actuator::model_description::guid()).unwrap();
     let c = fmi2Instantiate(name.as_ptr() as *const c_char, ty, guid.as_ptr(), std::ptr::null(), &cb, 0, 1);
@@ -316,6 +292,12 @@ unsafe fn storm(ty: sys::fmi2Type, seed: u64, calls: usize) {
         assert!((v - 0.1801735).abs() < 1e-6, "v after reset = {v} (seed {seed})");
     }
     fmi2FreeInstance(c);
+    // Whatever was logged, it was logged the one way: a declared category and the format "%s".
+    let categories = ["logEvents", "logStatusWarning", "logStatusError", "logAll"];
+    for m in log.messages() {
+        assert!(categories.contains(&m.category.as_str()) && m.format == "%s", "{m:?} (seed {seed})");
+        assert!(!m.text.is_empty() && m.instance == "storm", "{m:?} (seed {seed})");
+    }
 }
 
 #[test]

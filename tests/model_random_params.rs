@@ -10,9 +10,10 @@
 
 use hydraulic_actuator::model::{Actuator, Inputs, Params};
 
-#[path = "support/rng.rs"]
-mod rng;
-use rng::Rng;
+mod support {
+    pub mod rng;
+}
+use support::rng::Rng;
 
 impl Rng {
     fn unit(&mut self) -> f64 {

@@ -2,12 +2,14 @@
 //! counted by a global allocator wrapper. One test function, so no other test thread allocates
 //! while we count.
 
-mod common;
+mod support {
+    pub mod alloc;
+}
 
 use hydraulic_actuator::model::{Actuator, Inputs, Params};
 
 #[global_allocator]
-static GLOBAL: common::Counting = common::Counting;
+static GLOBAL: support::alloc::Counting = support::alloc::Counting;
 
 #[test]
 fn advance_never_allocates_after_the_first_call() {
@@ -20,7 +22,7 @@ fn advance_never_allocates_after_the_first_call() {
         let mut a = Actuator::new(p).unwrap();
         a.set_inputs(Inputs { p_s: 1.0, ..Default::default() }, Inputs::default()).unwrap();
         a.advance(1e-3).unwrap();
-        let before = common::allocations();
+        let before = support::alloc::allocations();
         let mut events = 0;
         let mut sum = 0.0;
         for k in 1..4000 {
@@ -38,7 +40,7 @@ fn advance_never_allocates_after_the_first_call() {
             let _ = a.snapshot();
             a.clear_events();
         }
-        let after = common::allocations();
+        let after = support::alloc::allocations();
         events += a.counters().events;
         assert!(events >= 4, "{name}: only {events} events: not all paths exercised");
         assert!(sum.is_finite());

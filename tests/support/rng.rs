@@ -1,5 +1,5 @@
 //! xorshift64*: a small deterministic generator for the randomized tests, so that a failure is
-//! reproducible from the seed. Include with `#[path = "support/rng.rs"] mod rng;`.
+//! reproducible from the seed. Include with `mod support { pub mod rng; }`.
 
 pub struct Rng(pub u64);
 

@@ -1,6 +1,7 @@
-//! Shared by the allocation tests: a global allocator that counts allocations per thread, so
-//! that the test harness's own threads (result channels, timers) do not count.
-//! Use with `mod common;` and `#[global_allocator] static GLOBAL: common::Counting = common::Counting;`.
+//! For the allocation tests: a global allocator that counts allocations per thread, so that the
+//! test harness's own threads (result channels, timers) do not count. Use with
+//! `mod support { pub mod alloc; }` and
+//! `#[global_allocator] static GLOBAL: support::alloc::Counting = support::alloc::Counting;`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
