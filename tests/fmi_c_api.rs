@@ -420,8 +420,12 @@ fn calculated_parameters_cannot_be_set_and_follow_the_tunable_ones() {
     assert_eq!(f.enter(), OK);
     f.fails_with(f.set_real(&[vr::TAU1], &[1.0]), ERROR, "calculated parameter");
     assert_eq!(f.reset(), OK);
-    f.init(0.0, None, &[]);
-    assert_eq!(f.real(vr::OMEGA_N), 0.0);
+    // readable in initialization mode already; no spring (K_o = 0): no natural frequency
+    assert_eq!(f.setup(0.0, None), OK);
+    assert_eq!(f.enter(), OK);
+    assert!((f.real(vr::TAU1) - 0.26558).abs() < 5e-6, "{}", f.real(vr::TAU1));
+    assert_eq!((f.real(vr::OMEGA_N), f.real(vr::ZETA)), (0.0, 0.0));
+    assert_eq!(f.exit(), OK);
     assert_eq!(f.set_real(&[vr::K_O], &[5e4]), OK);
     let expected = (5e4f64 / 38.5).sqrt();
     assert!((f.real(vr::OMEGA_N) - expected).abs() <= 1e-12 * expected, "{} vs {expected}", f.real(vr::OMEGA_N));
