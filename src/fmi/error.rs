@@ -134,7 +134,7 @@ impl fmt::Display for FmiError {
                 write!(f, "buffer of {size} bytes is too small, {needed} needed (fmi2SerializedFMUstateSize)")
             }
             FmiError::NotAStatusKind { kind } => write!(f, "{kind} is not an fmi2StatusKind"),
-            FmiError::StatusUnavailable { kind, reason } => write!(f, "{kind}: {reason}"),
+            FmiError::StatusUnavailable { kind, reason } => write!(f, "{kind}{reason}"),
             FmiError::Param(e) => e.fmt(f),
             FmiError::Model(e) => e.fmt(f),
             FmiError::StepFailed { error, reached } => {

@@ -154,7 +154,7 @@ unsafe fn get_status<T>(
                         write_out(value, v, "value")?;
                         Ok(Status::Ok)
                     }
-                    None => Err(FmiError::StatusUnavailable { kind, reason: "not available from this function" }),
+                    None => Err(FmiError::StatusUnavailable { kind, reason: " is not available from this function" }),
                 }
             },
         )
@@ -173,7 +173,7 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
             sys::fmi2StatusKind_fmi2DoStepStatus => Ok(Some(i.s.last_step_status.to_fmi())),
             sys::fmi2StatusKind_fmi2PendingStatus => Err(FmiError::StatusUnavailable {
                 kind,
-                reason: "no asynchronous step is pending (fmi2DoStep never returns fmi2Pending)",
+                reason: ": no asynchronous step is pending (fmi2DoStep never returns fmi2Pending)",
             }),
             _ => Ok(None),
         })
