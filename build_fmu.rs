@@ -38,7 +38,7 @@ Commands:
   deps    install what the build and tests need: libclang (apt-get install libclang-dev, when
           missing) and the Python venv .venv with tests/requirements.txt (re-installed only when
           that file changes)
-  md      regenerate modelDescription/modelDescription.xml from src/variables.rs
+  md      regenerate modelDescription/modelDescription.xml and the README variable table from meta/src/variables.rs
   fmu     deps (libclang only) + md + cargo build --release --lib, then package the
           reproducible target/fmu/HydraulicActuator.fmu
   test    THE test command: deps, fmu, cargo test --workspace, pytest tests/python; non-zero exit
@@ -459,7 +459,9 @@ fn cmd_fmu() -> Result<PathBuf> {
     let lib_path = target_dir().join("release").join(&lib_name);
     let lib = fs::read(&lib_path).map_err(|e| format!("cannot read the built library {}: {e}", lib_path.display()))?;
     let guid = model_description::guid();
-    let doc = documentation::documentation_html(MODEL_IDENTIFIER, &guid).into_bytes();
+    let spec_path = root().join("docs").join("MODEL.md");
+    let spec = fs::read_to_string(&spec_path).map_err(|e| format!("cannot read {}: {e}", spec_path.display()))?;
+    let doc = documentation::documentation_html(MODEL_IDENTIFIER, &guid, &xtask::docs::model_html(&spec)).into_bytes();
     let entries = [
         Entry { name: "modelDescription.xml".into(), data: md, mode: 0o644 },
         Entry {
@@ -608,6 +610,20 @@ fn cmd_test() -> Result<()> {
             },
             secs: t.elapsed().as_secs_f64(),
         });
+
+        // The formatting and lint gate.
+        for (name, args) in [
+            ("fmt", &["fmt", "--all", "--check"][..]),
+            ("clippy", &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"][..]),
+        ] {
+            let t = Instant::now();
+            let (ok, note) = match status(cargo().args(args)) {
+                Ok(st) if st.success() => (true, format!("cargo {}", args.join(" "))),
+                Ok(st) => (false, format!("cargo {} failed ({st})", args.join(" "))),
+                Err(e) => (false, e),
+            };
+            stages.push(Stage { name, ok, note, secs: t.elapsed().as_secs_f64() });
+        }
 
         let t = Instant::now();
         let (ok, note) =

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="HydraulicActuator" guid="{06e3f47e-cbb8-f4d6-96c1-771b7e191d29}" description="Hydraulic actuator with piston-cylinder friction (elastic, viscous, pressure) and exact stick-slip" generationTool="hydraulic_actuator model_description.rs (quick-xml)" variableNamingConvention="flat" numberOfEventIndicators="4">
+<fmiModelDescription fmiVersion="2.0" modelName="HydraulicActuator" guid="{face86ca-162a-92d1-1df0-c3eae6ffa044}" description="Hydraulic actuator with piston-cylinder friction (elastic, viscous, pressure) and exact stick-slip" generationTool="hydraulic_actuator model_description.rs (quick-xml)" variableNamingConvention="flat" numberOfEventIndicators="4">
   <ModelExchange modelIdentifier="HydraulicActuator" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="HydraulicActuator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -190,7 +190,7 @@
     <ScalarVariable name="c" valueReference="210" description="Load damper coefficient, &gt;= 0" causality="parameter" variability="tunable" initial="exact">
       <Real unit="N.s/m" min="0" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="friction_model" valueReference="211" description="Friction law (MODEL.md section 1, Table 1): 1 visco_elastic, 2 ideal_viscous, 3 linearized, 4 dry, 5 pressure_only, 6 viscous_pressure" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="friction_model" valueReference="211" description="Friction law (docs/MODEL.md section 1, Table 1): 1 visco_elastic, 2 ideal_viscous, 3 linearized, 4 dry, 5 pressure_only, 6 viscous_pressure" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="FrictionModel" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="compressible" valueReference="212" description="Compressible oil (states p1, p2; needs R1, R2 &gt; 0; switches end stops on) instead of the paper&apos;s incompressible model" causality="parameter" variability="fixed" initial="exact">

@@ -275,7 +275,7 @@ macro_rules! for_each_variable {
                   "Load damper coefficient, >= 0" },
                 { FRICTION_MODEL, friction_model, "friction_model", 211, Enumeration("FrictionModel"), false, 2.0,
                   None, None, $crate::variables::Bounds::ANY,
-                  "Friction law (MODEL.md section 1, Table 1): 1 visco_elastic, 2 ideal_viscous, 3 linearized, \
+                  "Friction law (docs/MODEL.md section 1, Table 1): 1 visco_elastic, 2 ideal_viscous, 3 linearized, \
                    4 dry, 5 pressure_only, 6 viscous_pressure" },
                 { COMPRESSIBLE, compressible, "compressible", 212, Boolean, false, 0.0, None, None,
                   $crate::variables::Bounds::ANY,

@@ -29,6 +29,16 @@ pub const FORMAT_VERSION: u32 = 2;
 /// The oldest format version still read (Co-Simulation states, no interface byte).
 pub const OLDEST_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 8;
+
+/// How many parameters (the first ones of the variable table's parameters group) a state of each
+/// format version holds. A new parameter is appended to the group, FORMAT_VERSION is bumped, and
+/// the older versions keep their count here (a test fails until this is done).
+const PARAMETERS_PER_VERSION: &[(u32, usize)] = &[(1, 28), (2, 28)];
+
+/// The number of parameters a state of this format version holds.
+fn parameters_in(version: u32) -> usize {
+    PARAMETERS_PER_VERSION.iter().find(|(v, _)| *v == version).map_or(PARAMETERS.len(), |&(_, n)| n)
+}
 const TRAILER: usize = 8;
 
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
@@ -123,6 +133,7 @@ impl W {
 struct R<'a> {
     b: &'a [u8],
     pos: usize,
+    version: u32,
 }
 
 fn bad(s: impl Into<String>) -> FmiError {
@@ -168,10 +179,11 @@ impl<'a> R<'a> {
     fn inputs(&mut self) -> FmiResult<Inputs> {
         Ok(Inputs { p_s: self.f64()?, p_o: self.f64()?, f_ext: self.f64()? })
     }
-    /// The parameters as [`W::params`] writes them.
+    /// The parameters as [`W::params`] writes them; a state of an older format version holds
+    /// fewer, the newer ones keep their defaults.
     fn params(&mut self) -> FmiResult<Params> {
         let mut p = Params::default();
-        for v in PARAMETERS {
+        for v in &PARAMETERS[..parameters_in(self.version)] {
             let x = match v.ty {
                 VarType::Real => self.f64()?,
                 VarType::Boolean => f64::from(u8::from(self.bool(v.name)?)),
@@ -269,7 +281,7 @@ pub fn deserialize(b: &[u8]) -> FmiResult<SavedState> {
     if fnv1a64(&b[..body_end]) != sum {
         return Err(bad("checksum mismatch (the bytes were corrupted)"));
     }
-    let mut r = R { b: &b[HEADER..body_end], pos: 0 };
+    let mut r = R { b: &b[HEADER..body_end], pos: 0, version };
     let phase_byte = r.u8()?;
     let phase = Phase::from_u8(phase_byte)
         .filter(|p| !matches!(p, Phase::Error | Phase::Fatal))
@@ -316,4 +328,21 @@ pub fn deserialize(b: &[u8]) -> FmiResult<SavedState> {
         },
         snapshot,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_new_parameter_needs_a_new_format_version() {
+        assert_eq!(
+            parameters_in(FORMAT_VERSION),
+            PARAMETERS.len(),
+            "a parameter was added to the table: bump FORMAT_VERSION (the older versions keep their count)"
+        );
+        for &(v, n) in PARAMETERS_PER_VERSION {
+            assert!((OLDEST_VERSION..=FORMAT_VERSION).contains(&v) && n <= PARAMETERS.len());
+        }
+    }
 }

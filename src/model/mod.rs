@@ -1,4 +1,4 @@
-//! The actuator model of MODEL.md as plain Rust: no FMI types in here.
+//! The actuator model of docs/MODEL.md as plain Rust: no FMI types in here.
 //!
 //! * [`params`]: the parameter set, its validation and the geometry route;
 //! * [`physics`]: friction laws, hydraulics, equation of motion, event indicators, Jacobian;

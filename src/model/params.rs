@@ -1,5 +1,5 @@
-//! Parameters of the actuator (MODEL.md section 5), their validation, and the geometry route
-//! (MODEL.md section 1) that derives A_p, delta, gamma and G_L from the clearance geometry.
+//! Parameters of the actuator (docs/MODEL.md section 5), their validation, and the geometry route
+//! (docs/MODEL.md section 1) that derives A_p, delta, gamma and G_L from the clearance geometry.
 
 // The rules are written as `!(value > 0.0)` on purpose: NaN fails them too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -9,7 +9,7 @@ use core::fmt;
 
 use hydraulic_actuator_meta::variables::{vr, Bounds, VarType, PARAMETERS};
 
-/// The selectable friction laws of MODEL.md section 1 (Table 1 of the paper).
+/// The selectable friction laws of docs/MODEL.md section 1 (Table 1 of the paper).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FrictionModel {
     /// 1: (F0*s + delta*v)*exp(-xi*|v|) + F_p (eq. 1, case a).
@@ -40,7 +40,7 @@ impl FrictionModel {
         Self::ALL.iter().copied().find(|m| *m as i32 == i)
     }
 
-    /// The name used in MODEL.md and in the FMU's enumeration.
+    /// The name used in docs/MODEL.md and in the FMU's enumeration.
     pub fn name(self) -> &'static str {
         match self {
             FrictionModel::ViscoElastic => "visco_elastic",
@@ -274,7 +274,7 @@ pub struct Geometry {
     pub g_l: f64,
 }
 
-/// MODEL.md section 1: A_p, delta, gamma (as printed in the paper) and G_L from R_i, k = R_i/R_o,
+/// docs/MODEL.md section 1: A_p, delta, gamma (as printed in the paper) and G_L from R_i, k = R_i/R_o,
 /// L and mu_oil. Assumes 0 < k < 1 and positive lengths (checked by [`Params::validate`]).
 pub fn geometry(r_i: f64, k: f64, l: f64, mu_oil: f64) -> Geometry {
     let r_o = r_i / k;
