@@ -26,7 +26,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_FMU = REPO / "target" / "fmu" / "HydraulicActuator.fmu"
 
-# MODEL.md section 6: step of p_s to 6.9e4 Pa (10 psi) from rest, defaults (incompressible,
+# docs/MODEL.md section 6: step of p_s to 6.9e4 Pa (10 psi) from rest, defaults (incompressible,
 # ideal_viscous).
 STEP_P_S = 6.9e4
 REF = {"t63": 0.219755, "v_ss": 0.1801736, "p1": 46434.05, "p2": 22565.95, "F_T": 19.19586,

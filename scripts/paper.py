@@ -62,7 +62,7 @@ SETTLE_RTOL = 1e-6                  # |v(T) - v(T - 0.5 s)| <= SETTLE_RTOL*|v(T)
 OUTPUTS = ["p_s", "p_o", "F_ext", "x", "v", "a", "p1", "p2", "q1", "q2", "q_L",
            "F_T", "F_e", "F_s", "F_p", "mode"]
 
-# MODEL.md section 6 (reference results the FMU must reproduce)
+# docs/MODEL.md section 6 (reference results the FMU must reproduce)
 MODEL_REF = {
     "defaults": (0.219755, 0.1801736),
     "M77": (0.439509, 0.1801736),
@@ -85,8 +85,8 @@ TABLE2_CASES = [
 XI_NOT_REPRODUCIBLE = (
     "not reproducible: lowering xi removes the -xi*F0 negative damping (D = c_h + delta - "
     "xi*F0), so the response must get faster, not slower -- the FMU gives {t63:.4f} s < "
-    "{t0:.4f} s of the defaults, as does MODEL.md (0.171509 s); the paper's own Table 3 also "
-    "says increasing xi increases the time constant (MODEL.md section 6)")
+    "{t0:.4f} s of the defaults, as does docs/MODEL.md (0.171509 s); the paper's own Table 3 also "
+    "says increasing xi increases the time constant (docs/MODEL.md section 6)")
 
 # British units for secondary axes
 PSI = 6894.757293168
@@ -297,7 +297,7 @@ def _progress(items, desc):
 
 
 def table2(runner: Runner, out: Path | None = None, progress: bool = True) -> list[dict]:
-    """Rows of Table 2 (FMU vs MODEL.md section 6 vs the paper); writes table2.csv/.md."""
+    """Rows of Table 2 (FMU vs docs/MODEL.md section 6 vs the paper); writes table2.csv/.md."""
     rows = []
     items = _progress(TABLE2_CASES, "Table 2") if progress else TABLE2_CASES
     results = {}
@@ -321,7 +321,7 @@ def table2(runner: Runner, out: Path | None = None, progress: bool = True) -> li
         else:
             ok = abs(dev_t) <= 1e-3 and abs(dev_v) <= 1e-3 and m["settled"]
             status = ("reproduced" if ok else "NOT reproduced") + \
-                f" (MODEL.md: t63 {dev_t*100:+.4f} %, v_ss {dev_v*100:+.4f} %)"
+                f" (docs/MODEL.md: t63 {dev_t*100:+.4f} %, v_ss {dev_v*100:+.4f} %)"
             if within_rounding:
                 status += f"; matches the paper's {paper_txt} s to its rounding"
             else:
@@ -331,7 +331,7 @@ def table2(runner: Runner, out: Path | None = None, progress: bool = True) -> li
                     status += (": t63 scales exactly with M (K_o = 0), 2 x 0.2198 = 0.4395 s; "
                                "the paper's 0.45 vs 0.22 needs a default in [0.2225, 0.225)")
                 if key == "GL0":
-                    status += ": with MODEL.md's consistent default set (0.2198 s) removing "\
+                    status += ": with docs/MODEL.md's consistent default set (0.2198 s) removing "\
                               "leakage gives 0.1918 s"
         rows.append({
             "case": label, "key": key, "figure": fig, "overrides": _fmt_ov(ov),
@@ -347,11 +347,11 @@ def table2(runner: Runner, out: Path | None = None, progress: bool = True) -> li
         md = ["# Table 2: effect of friction parameters on the time constant (through the FMU)",
               "",
               "Step of p_s to 6.9e4 Pa (10 psi) from rest, incompressible, ideal_viscous "
-              "(MODEL.md section 6). t63 = time at which v reaches 63.212 % of v_ss (cubic "
+              "(docs/MODEL.md section 6). t63 = time at which v reaches 63.212 % of v_ss (cubic "
               "interpolation of a 1e-4 s FMU run around the crossing); v_ss = v at t = 8 s.",
               "",
-              "| case | paper tau1 [s] | FMU t63 [s] | FMU v_ss [m/s] | MODEL.md t63 [s] | "
-              "MODEL.md v_ss [m/s] | status |",
+              "| case | paper tau1 [s] | FMU t63 [s] | FMU v_ss [m/s] | docs/MODEL.md t63 [s] | "
+              "docs/MODEL.md v_ss [m/s] | status |",
               "|---|---|---|---|---|---|---|"]
         for r in rows:
             md.append(f"| {r['case']} ({r['figure']}) | {r['paper_tau1_s']} | "
@@ -399,7 +399,7 @@ T3_REASONS = {
         "line drop (R1+R2)*A_p*v falls and dp, hence F_T, rises",
     ("G_L", "v_ss", "Decreases"):
         "leakage bypasses the piston: dp = (dps - (R1+R2)*A_p*v)/(1 + (R1+R2)*G_L), so more "
-        "leakage means less dp and less v (MODEL.md: G_L = 0 gives 0.1934 vs 0.1802 m/s)",
+        "leakage means less dp and less v (docs/MODEL.md: G_L = 0 gives 0.1934 vs 0.1802 m/s)",
     ("G_L", "F_T_ss", "Decreases"):
         "at steady state F_T = A_p*dp (no load); leakage lowers dp = (dps - (R1+R2)*A_p*v)/"
         "(1 + (R1+R2)*G_L) (the denominator outweighs the smaller v), so F_T falls",

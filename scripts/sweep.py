@@ -170,7 +170,7 @@ def defaults(fmu=None, backend: str = "fmu") -> dict:
 
 
 def linear_D(p: dict) -> float:
-    """MODEL.md section 4: D = c + c_h + delta - xi*F0."""
+    """docs/MODEL.md section 4: D = c + c_h + delta - xi*F0."""
     R = p["R1"] + p["R2"]
     mu = p["A_p"] * (1.0 - p["gamma"])
     c_h = mu * R * p["A_p"] / (1.0 + R * p["G_L"])

@@ -2,7 +2,7 @@
 //! every friction law, incompressible and compressible, end stops on and off, springs, dampers,
 //! interpolated inputs, tolerances from 1e-3 to 1e-9, stiff chambers (beta_e 1e7..1e10 Pa,
 //! V_dead 1e-8..1e-3 m^3), masses 0.1..5000 kg, port resistances 1e5..1e10 Pa s/m^3. Each case is a 1 ms co-simulation loop.
-//! Nothing may panic, every call must succeed, and what MODEL.md promises must hold at every
+//! Nothing may panic, every call must succeed, and what docs/MODEL.md promises must hold at every
 //! sample: finite outputs, v = a = 0 exactly while stuck, the friction split adding up, the piston
 //! inside its stroke when end stops are on, and the mode one of -1, 0, +1.
 //!

@@ -1,4 +1,4 @@
-//! The model core against MODEL.md section 6 and the stick-slip requirements, without FMI.
+//! The model core against docs/MODEL.md section 6 and the stick-slip requirements, without FMI.
 
 use hydraulic_actuator::model::{Actuator, EventCause, Inputs, Params};
 
@@ -69,7 +69,7 @@ fn steady_state_pressures_flows_and_friction_at_defaults() {
     a.set_inputs(step_input(), Inputs::default()).unwrap();
     a.advance(20.0).unwrap();
     let o = a.outputs();
-    // MODEL.md's printed values; each is compared to within half a unit of its last printed digit.
+    // docs/MODEL.md's printed values; each is compared to within half a unit of its last printed digit.
     let expect = [
         ("p1", o.p1, "46434.05"),
         ("p2", o.p2, "22565.95"),

@@ -32,7 +32,7 @@ TRACE_DIR = REPO_ROOT / "tests" / "reference" / "traces"
 
 #: outputs read from the FMU (the inputs too: fmpy records what was set, a check of alignment)
 FMU_OUTPUTS = ["p_s", "p_o", "F_ext"] + model.OUTPUT_COLUMNS
-#: the columns that must match (MODEL.md contract) ...
+#: the columns that must match (docs/MODEL.md contract) ...
 PRIMARY = ["x", "v", "p1", "p2", "F_T", "mode"]
 #: ... and the remaining outputs, checked in a separate test
 SECONDARY = ["p_s", "p_o", "F_ext", "a", "q1", "q2", "q_L", "F_e", "F_s", "F_p"]

@@ -1,4 +1,4 @@
-"""Checks of the Python reference model itself against shared/MODEL.md (sections 4-6)."""
+"""Checks of the Python reference model itself against docs/MODEL.md (sections 4-6)."""
 from __future__ import annotations
 
 import math
@@ -19,7 +19,7 @@ U_STEP = (P_STEP, 0.0, 0.0)
 
 
 def printed_tol(text: str, rel: float = 1e-6) -> float:
-    """Tolerance for comparing with a number printed in MODEL.md: rel*|value|, but never
+    """Tolerance for comparing with a number printed in docs/MODEL.md: rel*|value|, but never
     tighter than half a unit of the last printed digit (the print is rounded)."""
     d = Decimal(text)
     half_ulp = 0.5 * 10.0 ** d.as_tuple().exponent
@@ -31,7 +31,7 @@ def close_to_printed(value: float, text: str, rel: float = 1e-6) -> bool:
 
 
 # ---------------------------------------------------------------------------------------------
-# MODEL.md section 6, Table 2
+# docs/MODEL.md section 6, Table 2
 # ---------------------------------------------------------------------------------------------
 TABLE2 = [
     # scenario, overrides, t63, v_ss
@@ -55,8 +55,8 @@ def t63_and_vss(params: model.Params, t_end: float = 8.0):
 def test_table2_t63_and_vss(name, overrides, t63_ref, vss_ref):
     params = model.Params().with_overrides(**overrides)
     t63, vss, sim = t63_and_vss(params)
-    assert abs(t63 / t63_ref - 1) <= 1e-3, f"t63 = {t63:.7f} s, MODEL.md {t63_ref}"
-    assert abs(vss / vss_ref - 1) <= 1e-3, f"v_ss = {vss:.8f} m/s, MODEL.md {vss_ref}"
+    assert abs(t63 / t63_ref - 1) <= 1e-3, f"t63 = {t63:.7f} s, docs/MODEL.md {t63_ref}"
+    assert abs(vss / vss_ref - 1) <= 1e-3, f"v_ss = {vss:.8f} m/s, docs/MODEL.md {vss_ref}"
     # the simulated velocity really settles on that steady value, never overshooting it
     v_end = float(sim.y[1])
     assert abs(v_end / vss - 1) < 1e-4
@@ -72,7 +72,7 @@ def test_steady_state_defaults():
                 "F_T": "19.19586", "F_e": "10.03613", "F_s": "9.92757", "F_p": "-0.76783",
                 "v": "0.1801736"}
     bad = {k: (ss[k], txt) for k, txt in expected.items() if not close_to_printed(ss[k], txt)}
-    assert not bad, f"steady state differs from MODEL.md: {bad}"
+    assert not bad, f"steady state differs from docs/MODEL.md: {bad}"
     assert ss["q2"] == ss["q1"]
     assert ss["mode"] == 1 and abs(ss["a"]) < 1e-12
     assert math.isclose(ss["F_T"], ss["F_e"] + ss["F_s"] + ss["F_p"], rel_tol=1e-15)
@@ -125,7 +125,7 @@ def test_breakaway_threshold(factor, moves):
 
 
 # ---------------------------------------------------------------------------------------------
-# MODEL.md sections 4 and 5
+# docs/MODEL.md sections 4 and 5
 # ---------------------------------------------------------------------------------------------
 def test_linear_analysis_defaults():
     lin = model.linear_analysis(model.Params())

@@ -17,7 +17,7 @@ sys.path.insert(0, str(REPO / "scripts"))
 import paper  # noqa: E402
 import sweep  # noqa: E402
 
-T63_DEFAULTS = 0.219755          # MODEL.md section 6
+T63_DEFAULTS = 0.219755          # docs/MODEL.md section 6
 
 
 @pytest.fixture(scope="module")

@@ -1,11 +1,11 @@
-"""Independent reference implementation of the actuator model of ``shared/MODEL.md``.
+"""Independent reference implementation of the actuator model of ``docs/MODEL.md``.
 
 Plain Python + scipy, sharing no code with the Rust FMU.  Everything is SI, pressures are
 gauge pressures in Pa.
 
 Contents
 --------
-* :class:`Params`          -- the parameters and defaults of MODEL.md section 5 (FMU variable
+* :class:`Params`          -- the parameters and defaults of docs/MODEL.md section 5 (FMU variable
                               names), with the geometry route (``use_geometry``).
 * :func:`geometry`         -- A_p, delta, gamma, G_L from R_i, k, L, mu_oil (section 1).
 * :func:`friction`         -- the six friction laws and their F_e / F_s / F_p split (section 1).
@@ -16,7 +16,7 @@ Contents
 * :func:`linear_analysis`  -- c_h, D, tau1, K1, K2, omega_n, zeta, xi_cr, dps_min (section 4).
 * :func:`steady_state`     -- the sliding steady state under a constant supply step.
 
-Stick-slip automaton (MODEL.md section 2)
+Stick-slip automaton (docs/MODEL.md section 2)
 -----------------------------------------
 ``mode`` in {+1, 0, -1}.  ``F_net = A_p*dp - F_p - K_o*x + F_ext`` (F_p of the selected law, so 0
 for law 4), evaluated at v = 0.  The static limit is F0 for laws 1-4 and 0 for laws 5 and 6.
@@ -105,7 +105,7 @@ LAW_NAMES = {1: "visco_elastic", 2: "ideal_viscous", 3: "linearized", 4: "dry",
 # parameters
 # --------------------------------------------------------------------------------------------
 def geometry(R_i: float, k: float, L: float, mu_oil: float) -> dict:
-    """The paper's geometric formulas (MODEL.md section 1): A_p, delta, gamma, G_L."""
+    """The paper's geometric formulas (docs/MODEL.md section 1): A_p, delta, gamma, G_L."""
     R_o = R_i / k
     A_p = math.pi * R_i ** 2
     delta = 2.0 * math.pi * mu_oil * L / math.log(1.0 / k)
@@ -117,7 +117,7 @@ def geometry(R_i: float, k: float, L: float, mu_oil: float) -> dict:
 
 @dataclass
 class Params:
-    """MODEL.md section 5 defaults; field names are the FMU's variable names."""
+    """docs/MODEL.md section 5 defaults; field names are the FMU's variable names."""
     M: float = 38.5
     A_p: float = math.pi * 0.016 ** 2          # 8.042477e-4 m^2
     F0: float = 20.4
@@ -221,7 +221,7 @@ def _hydraulics(p: Params, y, u):
 
 
 def f_net(p: Params, y, u) -> float:
-    """Every force except contact/viscous friction, at v = 0 (MODEL.md section 2)."""
+    """Every force except contact/viscous friction, at v = 0 (docs/MODEL.md section 2)."""
     x = y[0]
     if p.compressible:
         dp = y[2] - y[3]
@@ -610,7 +610,7 @@ def steady_state(params: Params, p_s: float, p_o: float = 0.0, F_ext: float = 0.
 
 
 def linear_analysis(params: Params) -> dict:
-    """MODEL.md section 4.  omega_n and zeta are 0 without a spring (K_o = 0), xi_cr is 0 when
+    """docs/MODEL.md section 4.  omega_n and zeta are 0 without a spring (K_o = 0), xi_cr is 0 when
     F0 = 0 (undefined there); tau1, K1, K2 are those of the first-order velocity model and are
     given whatever K_o (they describe the K_o = 0 case)."""
     p = params.resolved()
