@@ -14,10 +14,15 @@ use super::instance::Instance;
 use super::logger::LogCat;
 use super::state::{Phase, Status};
 
+/// fmi2OK.
 pub const OK: fmi2Status = sys::fmi2Status_fmi2OK;
+/// fmi2Warning.
 pub const WARNING: fmi2Status = sys::fmi2Status_fmi2Warning;
+/// fmi2Discard.
 pub const DISCARD: fmi2Status = sys::fmi2Status_fmi2Discard;
+/// fmi2Error.
 pub const ERROR: fmi2Status = sys::fmi2Status_fmi2Error;
+/// fmi2Fatal.
 pub const FATAL: fmi2Status = sys::fmi2Status_fmi2Fatal;
 
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {

@@ -9,7 +9,8 @@ use crate::model_description::LOG_CATEGORIES;
 
 use super::state::{Interface, Phase};
 
-/// Why an FMI call failed.
+/// Why an FMI call failed. (The fields are what the variant's message shows.)
+#[allow(missing_docs)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum FmiError {
     /// The call is not allowed in the instance's current state (FMI 2.0 CS / ME state tables).
@@ -163,4 +164,5 @@ impl From<ModelError> for FmiError {
     }
 }
 
+/// The result of an FMI operation inside the layer.
 pub type FmiResult<T> = Result<T, FmiError>;

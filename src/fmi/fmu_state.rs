@@ -14,7 +14,9 @@ pub const STATE_MAGIC: u64 = 0x4859_4452_5354_4131; // "HYDRSTA1"
 /// An FMU state object (fmi2FMUstate points to one of these).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SavedState {
+    /// [`STATE_MAGIC`] while the state is live (cleared when freed).
     pub magic: u64,
+    /// The layer's state when saved.
     pub layer: LayerState,
     /// The model's state, once initialized.
     pub snapshot: Option<Snapshot>,

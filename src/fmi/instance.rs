@@ -24,7 +24,9 @@ pub const VACUUM_GAUGE: f64 = -101_325.0;
 /// The layer's own state (everything but the model); saved in FMU states.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LayerState {
+    /// The interface chosen at fmi2Instantiate.
     pub interface: Interface,
+    /// The state of the FMI state machine.
     pub phase: Phase,
     /// The parameter values as set (the model's parameters once initialized).
     pub params: Params,
@@ -69,7 +71,9 @@ pub struct Instance {
     magic: u64,
     /// The name of the FMI function being called (set by the boundary; prefixes every message).
     pub func: &'static str,
+    /// The master's logger with the category switches.
     pub log: Logger,
+    /// The layer's own state (saved in FMU states).
     pub s: LayerState,
     /// The model, from fmi2ExitInitializationMode on.
     pub model: Option<Actuator>,

@@ -10,9 +10,13 @@ use crate::model_description::LOG_CATEGORIES;
 /// Log categories (indices into [`LOG_CATEGORIES`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LogCat {
+    /// logEvents.
     Events = 0,
+    /// logStatusWarning.
     StatusWarning = 1,
+    /// logStatusError.
     StatusError = 2,
+    /// logAll.
     All = 3,
 }
 
@@ -24,19 +28,23 @@ pub struct Logger {
     callback: sys::fmi2CallbackLogger,
     env: sys::fmi2ComponentEnvironment,
     name: CString,
+    /// The category switches (fmi2SetDebugLogging), in LOG_CATEGORIES order.
     pub enabled: [bool; N_CATEGORIES],
     initial: [bool; N_CATEGORIES],
 }
 
 impl Logger {
+    /// The master's logger for an instance named `name`, every category on or off.
     pub fn new(callback: sys::fmi2CallbackLogger, env: sys::fmi2ComponentEnvironment, name: CString, on: bool) -> Self {
         Logger { callback, env, name, enabled: [on; N_CATEGORIES], initial: [on; N_CATEGORIES] }
     }
 
+    /// The instance name.
     pub fn name(&self) -> &str {
         self.name.to_str().unwrap_or("?")
     }
 
+    /// Whether the category is switched on.
     pub fn is_on(&self, cat: LogCat) -> bool {
         self.enabled[cat as usize]
     }
@@ -63,6 +71,7 @@ impl Logger {
         }
     }
 
+    /// The switches as at instantiation (fmi2Reset).
     pub fn reset(&mut self) {
         self.enabled = self.initial;
     }

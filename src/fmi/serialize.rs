@@ -24,7 +24,9 @@ use super::fmu_state::{SavedState, STATE_MAGIC};
 use super::instance::LayerState;
 use super::state::{Interface, Phase, StepStatus};
 
+/// The first eight bytes of a serialized state.
 pub const MAGIC: [u8; 8] = *b"HYDACTST";
+/// The format version written.
 pub const FORMAT_VERSION: u32 = 2;
 /// The oldest format version still read (Co-Simulation states, no interface byte).
 pub const OLDEST_VERSION: u32 = 1;
@@ -41,6 +43,7 @@ fn parameters_in(version: u32) -> usize {
 }
 const TRAILER: usize = 8;
 
+/// The checksum of the trailer: FNV-1a, 64 bits.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf29ce484222325;
     for &b in bytes {

@@ -9,7 +9,9 @@ use fmi_sys::fmi2 as sys;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Interface {
+    /// fmi2CoSimulation.
     CoSimulation = 1,
+    /// fmi2ModelExchange.
     ModelExchange = 2,
 }
 
@@ -21,12 +23,14 @@ impl Interface {
             Interface::ModelExchange => 1 << 15,
         }
     }
+    /// The interface's name in messages.
     pub fn name(self) -> &'static str {
         match self {
             Interface::CoSimulation => "Co-Simulation",
             Interface::ModelExchange => "Model Exchange",
         }
     }
+    /// The interface of a serialized byte (1 CS, 2 ME).
     pub fn from_u8(x: u8) -> Option<Interface> {
         match x {
             1 => Some(Interface::CoSimulation),
@@ -43,23 +47,34 @@ impl Interface {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Phase {
+    /// After fmi2Instantiate (and fmi2Reset).
     Instantiated = 1,
+    /// After fmi2EnterInitializationMode.
     InitializationMode = 2,
     /// slaveInitialized / stepComplete.
     StepComplete = 3,
+    /// A step failed (fmi2Discard); only the status getters, terminate and reset remain.
     StepFailed = 4,
+    /// Not reached: there are no asynchronous steps to cancel.
     StepCanceled = 5,
+    /// After fmi2Terminate.
     Terminated = 6,
+    /// After an fmi2Error: only reset, free, the getters and FMU-state restore remain.
     Error = 7,
+    /// After an fmi2Fatal (an internal error): nothing but fmi2FreeInstance.
     Fatal = 8,
+    /// Model Exchange event mode.
     EventMode = 9,
+    /// Model Exchange continuous-time mode.
     ContinuousTimeMode = 10,
 }
 
 impl Phase {
+    /// The bit of this state in the [`allowed`] masks.
     pub const fn bit(self) -> u16 {
         1 << (self as u8)
     }
+    /// The state's name as the standard spells it.
     pub fn name(self) -> &'static str {
         match self {
             Phase::Instantiated => "instantiated",
@@ -74,6 +89,7 @@ impl Phase {
             Phase::ContinuousTimeMode => "continuousTimeMode",
         }
     }
+    /// The state of a serialized byte.
     pub fn from_u8(x: u8) -> Option<Phase> {
         Some(match x {
             1 => Phase::Instantiated,
@@ -114,6 +130,7 @@ impl Phase {
 /// Which interfaces and states each function may be called in: the FMI 2.0 Co-Simulation and
 /// Model Exchange state tables. A mask holds the bits of the allowed phases and of the interfaces
 /// ([`Interface::bit`]) the function belongs to.
+#[allow(missing_docs)] // one mask per function, named after it
 pub mod allowed {
     use super::Interface;
     use super::Phase::*;
@@ -168,7 +185,9 @@ pub mod allowed {
 /// A successful call's status.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Status {
+    /// fmi2OK.
     Ok,
+    /// fmi2Warning.
     Warning,
 }
 
@@ -176,13 +195,18 @@ pub enum Status {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum StepStatus {
+    /// fmi2OK.
     Ok = 0,
+    /// fmi2Warning.
     Warning = 1,
+    /// fmi2Discard.
     Discard = 2,
+    /// fmi2Error.
     Error = 3,
 }
 
 impl StepStatus {
+    /// The status of a serialized byte.
     pub fn from_u8(x: u8) -> Option<Self> {
         Some(match x {
             0 => StepStatus::Ok,
@@ -192,6 +216,7 @@ impl StepStatus {
             _ => return None,
         })
     }
+    /// As fmi2Status.
     pub fn to_fmi(self) -> sys::fmi2Status {
         match self {
             StepStatus::Ok => sys::fmi2Status_fmi2OK,

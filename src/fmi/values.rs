@@ -130,9 +130,13 @@ pub fn geometry_or_zero(p: &Params) -> Geometry {
 /// The FMI type family a get/set function handles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Family {
+    /// fmi2GetReal / fmi2SetReal.
     Real,
+    /// fmi2GetInteger / fmi2SetInteger (Integer and Enumeration variables).
     Integer,
+    /// fmi2GetBoolean / fmi2SetBoolean.
     Boolean,
+    /// fmi2GetString / fmi2SetString (there are no String variables).
     String,
 }
 
