@@ -15,7 +15,6 @@ pub use me::*;
 // Compile-time check: every export has exactly the standard's function type (fmi2FunctionTypes.h).
 // ================================================================================================
 
-#[allow(dead_code)]
 mod signature_check {
     use fmi_sys::fmi2::*;
 
