@@ -1,0 +1,231 @@
+//! `cargo xtask bench`: instructions per 1 ms communication step, counted by callgrind.
+//!
+//! Builds `benches/instructions.rs` in release, runs each scenario under
+//! `valgrind --tool=callgrind` twice, with N1 and N2 communication steps, and divides the
+//! difference of the two instruction totals by N2 - N1: process start, instantiation and
+//! initialization cancel out. The integrator work of the same steps (accepted steps and
+//! right-hand sides per communication step) comes from a native run of the same scenario.
+//! Prints a Markdown table with the ratio to the bare integrator doing the same work and the
+//! target of issue 8 (<= 1.5x for the incompressible scenarios, <= 1.2x for the compressible
+//! step).
+//!
+//! Arguments: `[--steps N1,N2] [--list] [FILTER...]`: a filter keeps the scenarios whose name
+//! contains it (the bare integrators always run, for the ratios). Default steps 200,1200.
+//! std only.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+const BENCH: &str = "instructions";
+
+/// Scenario, the bare integrator it is compared with, and the target ratio (None: no target).
+const TABLE: [(&str, &str, Option<f64>); 12] = [
+    ("fmi/incompressible/step", "bare/dopri5", Some(1.5)),
+    ("fmi/incompressible/square", "bare/dopri5", Some(1.5)),
+    ("fmi/incompressible/sine", "bare/dopri5", Some(1.5)),
+    ("fmi/compressible/step", "bare/rodas", Some(1.2)),
+    ("fmi/compressible/sine", "bare/rodas", None),
+    ("model/incompressible/step", "bare/dopri5", Some(1.5)),
+    ("model/incompressible/square", "bare/dopri5", Some(1.5)),
+    ("model/incompressible/sine", "bare/dopri5", Some(1.5)),
+    ("model/compressible/step", "bare/rodas", Some(1.2)),
+    ("model/compressible/sine", "bare/rodas", None),
+    ("bare/dopri5", "bare/dopri5", None),
+    ("bare/rodas", "bare/rodas", None),
+];
+
+fn workspace_root() -> Result<PathBuf, String> {
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for dir in [here.parent(), Some(here)].into_iter().flatten() {
+        if dir.join("benches").join(format!("{BENCH}.rs")).is_file() {
+            return Ok(dir.to_path_buf());
+        }
+    }
+    let out = Command::new(cargo_program())
+        .args(["locate-project", "--workspace", "--message-format", "plain"])
+        .output()
+        .map_err(|e| format!("cargo locate-project: {e}"))?;
+    let manifest = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    Path::new(&manifest).parent().map(Path::to_path_buf).ok_or_else(|| "cannot find the workspace root".to_string())
+}
+
+fn cargo_program() -> std::ffi::OsString {
+    std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into())
+}
+
+/// Build the bench binary (bench profile = release) and return its path.
+fn build(root: &Path) -> Result<PathBuf, String> {
+    eprintln!("building benches/{BENCH}.rs (release) ...");
+    let out = Command::new(cargo_program())
+        .current_dir(root)
+        .args(["bench", "--no-run", "--bench", BENCH, "--message-format=json"])
+        .stderr(Stdio::inherit())
+        .output()
+        .map_err(|e| format!("cargo bench --no-run: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("cargo bench --no-run --bench {BENCH} failed"));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    for line in text.lines() {
+        if !line.contains("\"reason\":\"compiler-artifact\"") || !line.contains(&format!("\"name\":\"{BENCH}\"")) {
+            continue;
+        }
+        if let Some(path) = json_string(line, "executable") {
+            return Ok(PathBuf::from(path));
+        }
+    }
+    Err(format!("cargo did not report the executable of the {BENCH} bench"))
+}
+
+/// The string value of `"key":"..."` in one line of cargo's JSON (no escapes but `\\` and `\"`).
+fn json_string(line: &str, key: &str) -> Option<String> {
+    let pat = format!("\"{key}\":\"");
+    let start = line.find(&pat)? + pat.len();
+    let mut s = String::new();
+    let mut chars = line[start..].chars();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' => return Some(s),
+            '\\' => s.push(chars.next()?),
+            c => s.push(c),
+        }
+    }
+    None
+}
+
+/// Total instructions (Ir) of one run of `scenario` with `n` steps under callgrind.
+fn instructions(exe: &Path, scenario: &str, n: u64, tmp: &Path) -> Result<u64, String> {
+    let out_file = tmp.join(format!("callgrind.{}.{n}.out", scenario.replace('/', "_")));
+    let out = Command::new("valgrind")
+        .arg("--tool=callgrind")
+        .arg(format!("--callgrind-out-file={}", out_file.display()))
+        .arg(exe)
+        .arg(scenario)
+        .arg(n.to_string())
+        .stdout(Stdio::null())
+        .output()
+        .map_err(|e| format!("valgrind: {e} (is valgrind installed?)"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "valgrind --tool=callgrind {} {scenario} {n} failed:\n{}",
+            exe.display(),
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let text = std::fs::read_to_string(&out_file).map_err(|e| format!("{}: {e}", out_file.display()))?;
+    let _ = std::fs::remove_file(&out_file);
+    for key in ["totals:", "summary:"] {
+        if let Some(line) = text.lines().find(|l| l.starts_with(key)) {
+            if let Some(v) = line[key.len()..].split_whitespace().next().and_then(|v| v.parse().ok()) {
+                return Ok(v);
+            }
+        }
+    }
+    Err(format!("no totals in {}", out_file.display()))
+}
+
+/// (accepted steps, right-hand sides) of a native run of `n` steps.
+fn counters(exe: &Path, scenario: &str, n: u64) -> Result<(u64, u64), String> {
+    let out = Command::new(exe)
+        .args([scenario, &n.to_string(), "--counters"])
+        .output()
+        .map_err(|e| format!("{}: {e}", exe.display()))?;
+    if !out.status.success() {
+        return Err(format!("{scenario} {n} --counters failed:\n{}", String::from_utf8_lossy(&out.stderr)));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let field = |name: &str| -> Option<u64> {
+        text.split_whitespace().find_map(|w| w.strip_prefix(&format!("{name}=")).and_then(|v| v.parse().ok()))
+    };
+    match (field("steps"), field("rhs")) {
+        (Some(s), Some(r)) => Ok((s, r)),
+        _ => Err(format!("{scenario}: unexpected counter output {text:?}")),
+    }
+}
+
+struct Row {
+    name: &'static str,
+    per_step: f64,
+    steps: f64,
+    rhs: f64,
+}
+
+fn measure(exe: &Path, name: &'static str, n1: u64, n2: u64, tmp: &Path) -> Result<Row, String> {
+    eprintln!("  {name}");
+    let i1 = instructions(exe, name, n1, tmp)?;
+    let i2 = instructions(exe, name, n2, tmp)?;
+    let (s1, r1) = counters(exe, name, n1)?;
+    let (s2, r2) = counters(exe, name, n2)?;
+    let dn = (n2 - n1) as f64;
+    Ok(Row { name, per_step: (i2 as f64 - i1 as f64) / dn, steps: (s2 - s1) as f64 / dn, rhs: (r2 - r1) as f64 / dn })
+}
+
+pub fn cmd_bench(args: &[String]) -> Result<(), String> {
+    let mut n1 = 200u64;
+    let mut n2 = 1200u64;
+    let mut filters: Vec<&str> = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--list" => {
+                for (name, ..) in TABLE {
+                    println!("{name}");
+                }
+                return Ok(());
+            }
+            "--steps" => {
+                let v = it.next().ok_or("--steps needs N1,N2")?;
+                let (a, b) = v.split_once(',').ok_or("--steps needs N1,N2")?;
+                n1 = a.trim().parse().map_err(|_| format!("bad N1 {a:?}"))?;
+                n2 = b.trim().parse().map_err(|_| format!("bad N2 {b:?}"))?;
+                if n2 <= n1 {
+                    return Err("--steps N1,N2 needs N2 > N1".into());
+                }
+            }
+            "-h" | "--help" => {
+                println!("cargo xtask bench [--steps N1,N2] [--list] [FILTER...]");
+                return Ok(());
+            }
+            f => filters.push(f),
+        }
+    }
+    let root = workspace_root()?;
+    let exe = build(&root)?;
+    let tmp = std::env::temp_dir().join(format!("xtask-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    let selected: Vec<_> = TABLE
+        .iter()
+        .filter(|(name, ..)| {
+            name.starts_with("bare/") || filters.is_empty() || filters.iter().any(|f| name.contains(f))
+        })
+        .collect();
+    eprintln!("callgrind, {n1} and {n2} communication steps of 1 ms per scenario:");
+    let mut rows = Vec::new();
+    for (name, ..) in &selected {
+        rows.push(measure(&exe, name, n1, n2, &tmp)?);
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+    let per_step = |name: &str| rows.iter().find(|r| r.name == name).map(|r| r.per_step);
+    println!(
+        "| scenario | instructions / step | integrator steps / step | RHS / step | ratio to bare | bare | target |"
+    );
+    println!("|---|---:|---:|---:|---:|---|---|");
+    for (row, (_, bare, target)) in rows.iter().zip(&selected) {
+        let ratio = per_step(bare).map(|b| row.per_step / b).unwrap_or(f64::NAN);
+        let target = match target {
+            Some(t) if row.name.starts_with("bare/") => format!("<= {t}x"),
+            Some(t) => format!("<= {t}x {}", if ratio <= *t { "met" } else { "not met" }),
+            None => "-".to_string(),
+        };
+        println!(
+            "| {} | {:.0} | {:.2} | {:.1} | {:.2} | {bare} | {target} |",
+            row.name, row.per_step, row.steps, row.rhs, ratio
+        );
+    }
+    println!(
+        "\nInstructions (callgrind Ir) per 1 ms communication step: (total({n2}) - total({n1})) / {}; \
+         fmi/*: fmi2SetReal of the 3 inputs + fmi2DoStep; model/*: Actuator::set_inputs + advance.",
+        n2 - n1
+    );
+    Ok(())
+}
