@@ -90,7 +90,7 @@ pub struct Event {
 }
 
 /// Fixed-capacity log of the events since the last [`Actuator::clear_events`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct EventLog {
     buf: [Event; EVENT_LOG_LEN],
     len: usize,
@@ -104,7 +104,20 @@ impl Default for EventLog {
     }
 }
 
+/// Two logs are equal when they hold the same events (entries past `len` are stale).
+impl PartialEq for EventLog {
+    fn eq(&self, other: &Self) -> bool {
+        self.events() == other.events() && self.dropped == other.dropped
+    }
+}
+
 impl EventLog {
+    /// Forget every event: O(1), the buffer is not rewritten (it is read only up to `len`).
+    #[inline]
+    fn clear(&mut self) {
+        self.len = 0;
+        self.dropped = 0;
+    }
     fn push(&mut self, e: Event) {
         if self.len < EVENT_LOG_LEN {
             self.buf[self.len] = e;
@@ -782,8 +795,11 @@ impl Actuator {
     pub fn events(&self) -> &EventLog {
         &self.log
     }
+    /// Forget the logged events. Cheap (no rewrite of the buffer): an FMI layer may call it
+    /// at every call.
+    #[inline]
     pub fn clear_events(&mut self) {
-        self.log = EventLog::default();
+        self.log.clear();
     }
 
     // ---- for an external solver (Model Exchange) ----
