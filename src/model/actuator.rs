@@ -729,6 +729,29 @@ impl Actuator {
         }
     }
 
+    /// The chamber pressures (p1, p2) at the current time, bit for bit `outputs().p1` and
+    /// `outputs().p2`, without the rest of the outputs (no friction law, no `exp`): for a check
+    /// at every communication point such as the FMI layer's vacuum warning.
+    #[inline]
+    pub fn chamber_pressures(&self) -> (f64, f64) {
+        let p = &self.p;
+        if p.compressible {
+            return (self.st.p1, self.st.p2);
+        }
+        let u = self.inputs.at(self.t);
+        // As in physics::evaluate: q1 = A_p v + G_L dp (v is the state's, also when stuck).
+        let dp = dp_of(p, &self.st, &u);
+        let q1 = p.a_p * self.st.v + p.g_l * dp;
+        (u.p_s - p.r1 * q1, u.p_o + p.r2 * q1)
+    }
+
+    /// The lower of the two chamber pressures at the current time (see `chamber_pressures`).
+    #[inline]
+    pub fn min_pressure(&self) -> f64 {
+        let (p1, p2) = self.chamber_pressures();
+        p1.min(p2)
+    }
+
     /// Outputs at the current time.
     pub fn outputs(&self) -> Outputs {
         evaluate(&self.p, &self.disc, &self.st, &self.inputs.at(self.t)).0
@@ -1052,6 +1075,25 @@ mod tests {
                         d[i]
                     );
                 }
+            }
+        }
+    }
+
+    /// `chamber_pressures` gives the bits of `outputs().p1, p2` all along runs that slide,
+    /// stick and change inputs, incompressible and compressible.
+    #[test]
+    fn chamber_pressures_are_the_outputs() {
+        for compressible in [false, true] {
+            let mut a = Actuator::new(Params { compressible, ..Params::default() }).unwrap();
+            for k in 0..600 {
+                let t = k as f64 * 1e-3;
+                let p_s = if (k / 150) % 2 == 0 { 6.9e4 } else { -2e4 + 1e5 * t };
+                a.set_inputs(Inputs { p_s, p_o: 1e3, f_ext: 0.5 }, Inputs::default()).unwrap();
+                a.advance(t + 1e-3).unwrap();
+                let o = a.outputs();
+                let (p1, p2) = a.chamber_pressures();
+                assert_eq!((p1.to_bits(), p2.to_bits()), (o.p1.to_bits(), o.p2.to_bits()), "t = {t}");
+                assert_eq!(a.min_pressure(), o.p1.min(o.p2));
             }
         }
     }
