@@ -74,6 +74,11 @@ pub struct Dopri5<const N: usize> {
     facold: f64,
     /// PI controller parameter (0 = classical I controller).
     beta: f64,
+    /// `facold` still has its reset value 1e-4 (then `facold^beta` is `facold0_pow`).
+    facold_initial: bool,
+    /// 1e-4^beta, computed when beta is set: a restarted integrator's first accepted step needs
+    /// no `powf` for the PI term (same bits as computing it there).
+    facold0_pow: f64,
 }
 
 impl<const N: usize> Dopri5<N> {
@@ -88,6 +93,8 @@ impl<const N: usize> Dopri5<N> {
             rcont: [SVector::zeros(); 4],
             facold: 1e-4,
             beta: 0.04,
+            facold_initial: true,
+            facold0_pow: 1e-4f64.powf(0.04),
         }
     }
 
@@ -98,6 +105,7 @@ impl<const N: usize> Dopri5<N> {
         self.core.fac_min = fac_min;
         self.core.fac_max = fac_max;
         self.beta = beta;
+        self.facold0_pow = 1e-4f64.powf(beta);
     }
 }
 
@@ -105,8 +113,9 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
     fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool) {
         self.core.reset(t0, y0, keep_step_hint);
         self.k1_valid = false;
-        self.rcont = [SVector::zeros(); 4];
+        // rcont needs no clearing: `dense` reads it only after an accepted step has written it.
         self.facold = 1e-4;
+        self.facold_initial = true;
     }
 
     fn reset_same_rhs(&mut self, t0: f64, y0: &SVector<f64, N>) {
@@ -174,8 +183,10 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
                 // Accept.
                 if !self.core.is_fixed() {
                     let fac11 = err.powf(expo1);
-                    let fac = (fac11 / self.facold.powf(self.beta) / self.core.safety).min(facc1).max(facc2);
+                    let pi = if self.facold_initial { self.facold0_pow } else { self.facold.powf(self.beta) };
+                    let fac = (fac11 / pi / self.core.safety).min(facc1).max(facc2);
                     self.facold = err.max(1e-4);
+                    self.facold_initial = false;
                     self.core.propose(hs / fac, h, &trial, &attempts);
                 }
                 let ydiff = y1 - y;
