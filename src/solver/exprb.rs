@@ -32,6 +32,12 @@ use super::{all_finite, error_norm, Integrator, OdeSystem, RejectCause, Stats, S
 /// (several times faster here than the generic product for 4 x 4).
 #[inline(always)]
 fn mm<const N: usize>(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    #[cfg(target_arch = "x86_64")]
+    if N == 4 {
+        let mut c = SMatrix::<f64, N, N>::zeros();
+        mm4_sse2(a.as_slice(), b.as_slice(), c.as_mut_slice());
+        return c;
+    }
     let (a, b) = (a.as_slice(), b.as_slice());
     let mut c = [[0.0f64; N]; N]; // c[j][i]: column-major like nalgebra
     for j in 0..N {
@@ -43,6 +49,36 @@ fn mm<const N: usize>(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, N>) -> SMatrix
         }
     }
     SMatrix::<f64, N, N>::from_fn(|i, j| c[j][i])
+}
+
+/// The 4 x 4 case of [`mm`] with SSE2 (part of every x86_64): each column of the product is
+/// accumulated as two pairs of lanes, `c[i][j] = (((0 + a[i][0] b[0][j]) + a[i][1] b[1][j]) +
+/// a[i][2] b[2][j]) + a[i][3] b[3][j]`, the same operations in the same order as the generic
+/// loop (no FMA, no reassociation), so the bits are the same; about half the instructions.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn mm4_sse2(a: &[f64], b: &[f64], c: &mut [f64]) {
+    use core::arch::x86_64::{__m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd};
+    assert!(a.len() == 16 && b.len() == 16 && c.len() == 16);
+    // SAFETY: SSE2 is part of the x86_64 baseline; every access is within the 16 entries
+    // checked above (column-major: column k of `a` is a[4k..4k+4]).
+    unsafe {
+        let pa = a.as_ptr();
+        let col: [(__m128d, __m128d); 4] =
+            core::array::from_fn(|k| (_mm_loadu_pd(pa.add(4 * k)), _mm_loadu_pd(pa.add(4 * k + 2))));
+        for j in 0..4 {
+            let mut lo = _mm_setzero_pd();
+            let mut hi = _mm_setzero_pd();
+            for (k, (a_lo, a_hi)) in col.iter().enumerate() {
+                let bkj = _mm_set1_pd(b[k + 4 * j]);
+                lo = _mm_add_pd(lo, _mm_mul_pd(*a_lo, bkj));
+                hi = _mm_add_pd(hi, _mm_mul_pd(*a_hi, bkj));
+            }
+            let pc = c.as_mut_ptr().add(4 * j);
+            _mm_storeu_pd(pc, lo);
+            _mm_storeu_pd(pc.add(2), hi);
+        }
+    }
 }
 
 /// phi_0 .. phi_3 of the square matrix `a` (phi_0 = exp).
