@@ -6,9 +6,11 @@
 //! * A change of inputs (or parameters) re-decides the mode at once, at the current time, before
 //!   anything is integrated: a stuck piston whose |F_net| now exceeds the static limit breaks away
 //!   here; a sliding piston keeps its mode.
-//! * Every [`Actuator::advance`] call restarts the integrator at its start time (the explicit one
-//!   with the step size it proposed last, the implicit one with an automatic first step, which
-//!   follows the pressure transient of a held input's jump), and so does every event. The whole
+//! * Every [`Actuator::advance`] call restarts the integrator at its start time (DOPRI5, and
+//!   RODAS while the compressible right-hand side is unchanged, with the step size proposed last;
+//!   EXPRB32 after a change of the compressible right-hand side with the first step that followed
+//!   the previous change; RODAS re-integrating a step with an event with an automatic first step,
+//!   which follows the pressure transient of a held input's jump), and so does every event. The whole
 //!   simulation state is therefore [`Snapshot`]: restoring one and advancing reproduces the
 //!   original run bit for bit.
 //! * Nothing here allocates after construction.
@@ -217,8 +219,8 @@ pub struct Snapshot {
     pub state: State,
     pub discrete: Discrete,
     pub inputs: InputTrack,
-    /// The step size the active integrator proposed last (explicit one when incompressible,
-    /// the exponential one when compressible).
+    /// The step size the active integrator proposed last (explicit one when incompressible;
+    /// when compressible, EXPRB32's or RODAS's, whichever stepped last).
     pub hint: f64,
     /// Compressible: the first step to try after a change of the right-hand side (an input jump).
     pub hint_after_change: f64,
@@ -574,9 +576,14 @@ impl Actuator {
         self.settle();
         // Restart at every call: the integrator's memory is then fully described by its step hint.
         self.restart = true;
-        // Compressible: EXPRB32 (exact on the linear, stiff pressure dynamics, so the transient of
-        // a held input's jump costs nothing) steps; a step that contains an event is integrated
-        // again with RODAS, whose dense output locates it.
+        // Compressible, inputs set at this instant (a held input's jump): EXPRB32 steps (exact
+        // on the linear, stiff pressure dynamics, so the transient of the jump costs nothing); a
+        // step that contains an event is integrated again with RODAS, whose dense output locates
+        // it. Inputs held since an earlier call: RODAS steps the whole call with the step size
+        // proposed last: no pressure transient to follow, and far fewer operations per step than
+        // EXPRB32's phi functions of the 4 x 4 Jacobian. The choice depends only on the
+        // simulation state (`inputs.t0` and `t` are in the snapshot).
+        let rodas_call = self.p.compressible && self.inputs.t0 != self.t;
         let mut rodas_until = f64::NEG_INFINITY;
         let mut on_rodas = false;
         while self.t < t_end {
@@ -615,6 +622,33 @@ impl Actuator {
                     0.0,
                     self.zeno_hold,
                 );
+                if r.is_ok() {
+                    self.exprb.set_step_hint(self.rodas.step_hint());
+                }
+                let after = self.rodas.stats();
+                self.count(before, after);
+                r
+            } else if rodas_call {
+                // Inputs held since an earlier call: RODAS with the step size proposed last (also
+                // after an event in this call; its dense output locates events).
+                let before = self.rodas.stats();
+                let hint = self.rodas.step_hint();
+                let r = step_mode(
+                    &mut self.rodas,
+                    &self.p,
+                    self.disc,
+                    &self.inputs,
+                    self.st,
+                    self.t,
+                    t_end,
+                    restart,
+                    hint,
+                    self.zeno_hold,
+                );
+                if r.is_ok() {
+                    // The snapshot's hint: the proposal of whichever integrator stepped last.
+                    self.exprb.set_step_hint(self.rodas.step_hint());
+                }
                 let after = self.rodas.stats();
                 self.count(before, after);
                 r
@@ -639,6 +673,9 @@ impl Actuator {
                 );
                 if restart == Restart::Yes && r.is_ok() {
                     self.first_hint = self.exprb.step_hint();
+                }
+                if r.is_ok() {
+                    self.rodas.set_step_hint(self.exprb.step_hint());
                 }
                 let after = self.exprb.stats();
                 self.count(before, after);
@@ -977,8 +1014,8 @@ impl Actuator {
             state: self.st,
             discrete: self.disc,
             inputs: self.inputs,
+            // Compressible: both integrators hold the proposal of the one that stepped last.
             hint: if self.p.compressible { self.exprb.step_hint() } else { self.dopri.step_hint() },
-            // RODAS always restarts with an automatic first step: its hint never matters.
             hint_after_change: self.first_hint,
             zeno_streak: self.zeno_streak,
             zeno_hold: self.zeno_hold,
@@ -998,6 +1035,7 @@ impl Actuator {
         a.inputs = s.inputs;
         if p.compressible {
             a.exprb.set_step_hint(s.hint);
+            a.rodas.set_step_hint(s.hint);
         } else {
             a.dopri.set_step_hint(s.hint);
         }
@@ -1094,6 +1132,31 @@ mod tests {
                 let (p1, p2) = a.chamber_pressures();
                 assert_eq!((p1.to_bits(), p2.to_bits()), (o.p1.to_bits(), o.p2.to_bits()), "t = {t}");
                 assert_eq!(a.min_pressure(), o.p1.min(o.p2));
+            }
+        }
+    }
+
+    /// Compressible with held inputs (RODAS steps, with the hint in the snapshot) and with
+    /// inputs that change at every call (EXPRB32): a restored actuator continues bit for bit.
+    #[test]
+    fn compressible_restore_continues_bit_for_bit_with_held_and_changing_inputs() {
+        for sine in [false, true] {
+            let p_s = |k: usize| if sine { 6.9e4 * (k as f64 * 1e-3 * std::f64::consts::PI).sin() } else { 6.9e4 };
+            let drive = |a: &mut Actuator, k: usize| {
+                let t = k as f64 * 1e-3;
+                a.set_inputs(Inputs { p_s: p_s(k), ..Default::default() }, Inputs::default()).unwrap();
+                a.advance(t + 1e-3).unwrap();
+            };
+            let mut a = Actuator::new(Params { compressible: true, ..Params::default() }).unwrap();
+            for k in 0..300 {
+                drive(&mut a, k);
+            }
+            let mut b = Actuator::new(Params::default()).unwrap();
+            b.restore(&a.snapshot()).unwrap();
+            for k in 300..700 {
+                drive(&mut a, k);
+                drive(&mut b, k);
+                assert_eq!(a.outputs(), b.outputs(), "sine={sine}: diverged at step {k}");
             }
         }
     }
