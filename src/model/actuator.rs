@@ -503,17 +503,8 @@ impl Actuator {
     /// Set the inputs at the current time, with optional slopes (per second) for interpolation.
     /// Re-decides the mode at once if they changed.
     pub fn set_inputs(&mut self, u: Inputs, du: Inputs) -> Result<(), ModelError> {
-        for (name, value) in [
-            ("p_s", u.p_s),
-            ("p_o", u.p_o),
-            ("F_ext", u.f_ext),
-            ("der(p_s)", du.p_s),
-            ("der(p_o)", du.p_o),
-            ("der(F_ext)", du.f_ext),
-        ] {
-            if !value.is_finite() {
-                return Err(ModelError::NonFiniteInput { name, value });
-            }
+        if !(u.is_finite() && du.is_finite()) {
+            return Err(Self::first_non_finite(u, du));
         }
         let track = InputTrack { t0: self.t, u, du };
         if track.at(self.t) != self.inputs.at(self.t) || du != self.inputs.du {
@@ -524,6 +515,26 @@ impl Actuator {
             self.settle();
         }
         Ok(())
+    }
+
+    /// The error for the first non-finite input or slope (out of line: the per-step path only
+    /// tests that all are finite).
+    #[cold]
+    #[inline(never)]
+    fn first_non_finite(u: Inputs, du: Inputs) -> ModelError {
+        for (name, value) in [
+            ("p_s", u.p_s),
+            ("p_o", u.p_o),
+            ("F_ext", u.f_ext),
+            ("der(p_s)", du.p_s),
+            ("der(p_o)", du.p_o),
+            ("der(F_ext)", du.f_ext),
+        ] {
+            if !value.is_finite() {
+                return ModelError::NonFiniteInput { name, value };
+            }
+        }
+        unreachable!("called with finite inputs and slopes")
     }
 
     /// Discrete decision at the current time for a piston at rest: stuck, or in a sliding mode
