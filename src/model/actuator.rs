@@ -280,7 +280,9 @@ struct ModeSystem<'a> {
 }
 
 impl<const N: usize> OdeSystem<N> for ModeSystem<'_> {
-    #[inline]
+    // Inlined into the integrators' stages: the loads of the constants and the tests of the
+    // mode and the model variant are then shared by the stages of a step.
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
         let st = unpack(y, &self.base);
         pack(&evaluate(self.p, &self.d, &st, &self.u.at(t)).1)
