@@ -11,7 +11,8 @@
 //!
 //! Each stage solves (1/(h gamma) I - J) k_i = f(t + c_i h, Y_i) + d_i h f_t + sum_j c_ij/h k_j,
 //! with J = df/dy and f_t = df/dt evaluated once per accepted point, and the LU factorisation of
-//! the iteration matrix (nalgebra's fixed-size LU, no allocation) reused for all six stages.
+//! the iteration matrix (partial pivoting, on a fixed-size array: no allocation) reused for all
+//! six stages.
 
 // `!(a > b)` is used deliberately so that NaN takes the safe branch; the constants keep all
 // digits printed in the cited sources.
@@ -67,6 +68,96 @@ const H32: f64 = 0.6087714651680015e+01;
 const H33: f64 = 0.1643084320892478e+02;
 const H34: f64 = 0.2476722511418386e+02;
 const H35: f64 = -0.6594389125716872e+01;
+
+/// LU factorisation with partial pivoting of a small N x N matrix: the operations of nalgebra's
+/// `LU::new`, `is_invertible` and `solve_mut` in the same order (pivot: the first entry of
+/// largest magnitude; the column below it scaled by 1/pivot; `y - l*u` updates; unit lower
+/// triangle; division by the diagonal going up), so the bits are the same, written out on a
+/// plain array: no views, strides or permutation-sequence bookkeeping per solve.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SmallLu<const N: usize> {
+    /// a[row][column]: L below the diagonal (unit diagonal implied), U on and above it.
+    a: [[f64; N]; N],
+    /// Row i was swapped with row piv[i] at step i (piv[i] == i: no swap).
+    piv: [usize; N],
+}
+
+impl<const N: usize> SmallLu<N> {
+    #[inline(always)]
+    pub(crate) fn new(m: &SMatrix<f64, N, N>) -> Self {
+        let mut a = [[0.0; N]; N];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = m[(i, j)];
+            }
+        }
+        let mut piv = [0usize; N];
+        for i in 0..N {
+            let mut p = i;
+            let mut best = a[i][i].abs();
+            for (r, row) in a.iter().enumerate().skip(i + 1) {
+                let v = row[i].abs();
+                if v > best {
+                    best = v;
+                    p = r;
+                }
+            }
+            piv[i] = i;
+            let diag = a[p][i];
+            if diag == 0.0 {
+                continue;
+            }
+            if p != i {
+                piv[i] = p;
+                a.swap(i, p);
+            }
+            let inv_diag = 1.0 / diag;
+            for row in a.iter_mut().skip(i + 1) {
+                row[i] *= inv_diag;
+            }
+            for k in i + 1..N {
+                let pk = a[i][k];
+                for row in a.iter_mut().skip(i + 1) {
+                    row[k] -= pk * row[i];
+                }
+            }
+        }
+        SmallLu { a, piv }
+    }
+
+    #[inline(always)]
+    pub(crate) fn is_invertible(&self) -> bool {
+        (0..N).all(|i| self.a[i][i] != 0.0)
+    }
+
+    /// Solve in place; false (b unchanged) if a diagonal entry of U is zero.
+    #[inline(always)]
+    pub(crate) fn solve_mut(&self, b: &mut SVector<f64, N>) -> bool {
+        if !self.is_invertible() {
+            return false;
+        }
+        let mut x = [0.0; N];
+        x.copy_from_slice(b.as_slice());
+        for i in 0..N {
+            x.swap(i, self.piv[i]);
+        }
+        for i in 0..N.saturating_sub(1) {
+            let c = x[i];
+            for j in i + 1..N {
+                x[j] -= c * self.a[j][i];
+            }
+        }
+        for i in (0..N).rev() {
+            let c = x[i] / self.a[i][i];
+            x[i] = c;
+            for j in 0..i {
+                x[j] -= c * self.a[j][i];
+            }
+        }
+        b.as_mut_slice().copy_from_slice(&x);
+        true
+    }
+}
 
 /// RODAS (order 4(3)) integrator for an N-dimensional system. Plain data: `Copy`, and a copy
 /// continues bit-for-bit identically to the original.
@@ -139,7 +230,7 @@ where
             let (hs, t_new) = (trial.hs, trial.t_new);
 
             // Iteration matrix E = 1/(h gamma) I - J, factorised once for all stages.
-            let lu = (ident * (1.0 / (hs * GAMMA)) - jac).lu();
+            let lu = SmallLu::new(&(ident * (1.0 / (hs * GAMMA)) - jac));
             if !lu.is_invertible() {
                 self.core.reject(RejectCause::Singular, &mut attempts)?;
                 h = 0.5 * hs;
@@ -231,6 +322,42 @@ mod tests {
     use super::*;
     use crate::solver::test_systems::{tol, NonAuto, NonLin, Rot};
     use crate::solver::Dopri5;
+
+    /// SmallLu gives nalgebra's LU bits: factors, invertibility and solutions, on random,
+    /// badly scaled, pivoting and singular matrices.
+    #[test]
+    fn small_lu_is_nalgebras_lu_bit_for_bit() {
+        let mut seed = 0x2545f4914f6cdd1du64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for case in 0..2000 {
+            let mut m = SMatrix::<f64, 4, 4>::from_fn(|i, j| {
+                let scale = [1.0, 1e-3, 1e9, 1e12][(i + 2 * j + case) % 4];
+                rnd() * scale
+            });
+            match case % 5 {
+                1 => m.set_row(2, &(m.row(0) * 3.0)), // singular
+                2 => m[(0, 0)] = 0.0,                 // forces a row swap
+                3 => m.set_column(1, &SVector::<f64, 4>::zeros().transpose().transpose()),
+                _ => {}
+            }
+            let b = SVector::<f64, 4>::from_fn(|_, _| rnd() * 1e4);
+            let (lu, ours) = (m.lu(), SmallLu::new(&m));
+            assert_eq!(lu.is_invertible(), ours.is_invertible(), "case {case}");
+            let (mut x1, mut x2) = (b, b);
+            let (ok1, ok2) = (lu.solve_mut(&mut x1), ours.solve_mut(&mut x2));
+            assert_eq!(ok1, ok2, "case {case}");
+            if ok1 {
+                for i in 0..4 {
+                    assert_eq!(x1[i].to_bits(), x2[i].to_bits(), "case {case}: x[{i}] {} vs {}", x1[i], x2[i]);
+                }
+            }
+        }
+    }
 
     /// y' = -y^2, y(0) = 1: y = 1/(1+t).
     struct Riccati;
