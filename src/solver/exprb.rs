@@ -58,7 +58,9 @@ fn mm<const N: usize>(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, N>) -> SMatrix
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn mm4_sse2(a: &[f64], b: &[f64], c: &mut [f64]) {
-    use core::arch::x86_64::{__m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd};
+    use core::arch::x86_64::{
+        __m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd,
+    };
     assert!(a.len() == 16 && b.len() == 16 && c.len() == 16);
     // SAFETY: SSE2 is part of the x86_64 baseline; every access is within the 16 entries
     // checked above (column-major: column k of `a` is a[4k..4k+4]).
