@@ -143,15 +143,15 @@ impl<const N: usize> SmallLu<N> {
         }
         for i in 0..N.saturating_sub(1) {
             let c = x[i];
-            for j in i + 1..N {
-                x[j] -= c * self.a[j][i];
+            for (j, xj) in x.iter_mut().enumerate().skip(i + 1) {
+                *xj -= c * self.a[j][i];
             }
         }
         for i in (0..N).rev() {
             let c = x[i] / self.a[i][i];
             x[i] = c;
-            for j in 0..i {
-                x[j] -= c * self.a[j][i];
+            for (j, xj) in x.iter_mut().enumerate().take(i) {
+                *xj -= c * self.a[j][i];
             }
         }
         b.as_mut_slice().copy_from_slice(&x);
