@@ -596,7 +596,9 @@ impl Actuator {
         // proposed last: no pressure transient to follow, and far fewer operations per step than
         // EXPRB32's phi functions of the 4 x 4 Jacobian. The choice depends only on the
         // simulation state (`inputs.t0` and `t` are in the snapshot).
-        let rodas_call = self.p.compressible && self.inputs.t0 != self.t;
+        // After an event the right-hand side has changed (the flows through the piston, the
+        // mode): EXPRB32 again for the rest of the call, for the pressure transient it starts.
+        let mut rodas_call = self.p.compressible && self.inputs.t0 != self.t;
         let mut rodas_until = f64::NEG_INFINITY;
         let mut on_rodas = false;
         while self.t < t_end {
@@ -728,6 +730,7 @@ impl Actuator {
                     self.st = s;
                     self.handle(kind);
                     self.restart = true;
+                    rodas_call = false;
                 }
                 Outcome::Redo(t1) => {
                     rodas_until = t1;
