@@ -54,20 +54,53 @@ const SCENARIOS: [&str; 12] = [
     "bare/rodas",
 ];
 
-/// p_s of the supply kind at time t (the master holds it over [t, t + H)); as in
-/// tests/reference/scenarios.py: step 6.9e4, square +-6.9e4 of period 2 s, 6.9e4 sin(pi t).
-fn supply(kind: &str, t: f64) -> f64 {
-    match kind {
-        "step" => P,
-        "sine" => P * (std::f64::consts::PI * t).sin(),
-        "square" => {
-            if (t / 1.0 + 1e-9).floor() as i64 % 2 == 0 {
-                P
-            } else {
-                -P
+/// The supply pressure p_s of communication step k (held over [k H, (k + 1) H)), as in
+/// tests/reference/scenarios.py: step 6.9e4; square +-6.9e4 of period 2 s (k / 1000 even:
+/// +); 6.9e4 sin(pi k H), by a rotation recurrence (a few instructions per step instead of a
+/// `sin`, so the driver's own cost stays small next to the step's; equal to the sine to ~1e-13).
+struct Supply {
+    kind: Kind,
+    k: usize,
+    sc: (f64, f64),
+    rot: (f64, f64),
+}
+
+#[derive(Clone, Copy)]
+enum Kind {
+    Step,
+    Square,
+    Sine,
+}
+
+impl Supply {
+    fn new(kind: &str) -> Self {
+        let kind = match kind {
+            "step" => Kind::Step,
+            "square" => Kind::Square,
+            "sine" => Kind::Sine,
+            _ => panic!("unknown supply {kind}"),
+        };
+        let w = std::f64::consts::PI * H;
+        Supply { kind, k: 0, sc: (0.0, 1.0), rot: (w.sin(), w.cos()) }
+    }
+    /// p_s of the current step, then on to the next.
+    #[inline(always)]
+    fn next(&mut self) -> f64 {
+        let p = match self.kind {
+            Kind::Step => P,
+            Kind::Square => {
+                if (self.k / 1000) % 2 == 0 {
+                    P
+                } else {
+                    -P
+                }
             }
-        }
-        _ => panic!("unknown supply {kind}"),
+            Kind::Sine => P * self.sc.0,
+        };
+        let ((s, c), (sr, cr)) = (self.sc, self.rot);
+        self.sc = (s * cr + c * sr, c * cr - s * sr);
+        self.k += 1;
+        p
     }
 }
 
@@ -116,9 +149,10 @@ fn run_fmi(compressible: bool, kind: &str, n: usize) {
         assert_eq!(fmi2SetBoolean(c, &VR_COMPRESSIBLE, 1, &b), 0);
         assert_eq!(fmi2EnterInitializationMode(c), 0);
         assert_eq!(fmi2ExitInitializationMode(c), 0);
+        let mut supply = Supply::new(kind);
         for k in 0..n {
             let t = k as f64 * H;
-            let u = [supply(kind, t), 0.0, 0.0];
+            let u = [supply.next(), 0.0, 0.0];
             let s1 = fmi2SetReal(c, vrs.as_ptr(), 3, black_box(u.as_ptr()));
             let s2 = fmi2DoStep(c, t, H, 1);
             assert!(s1 <= 1 && s2 <= 1, "status {s1} {s2} at t = {t}");
@@ -129,9 +163,10 @@ fn run_fmi(compressible: bool, kind: &str, n: usize) {
 
 fn run_model(compressible: bool, kind: &str, n: usize) -> (u64, u64) {
     let mut a = Actuator::new(Params { compressible, ..Params::default() }).unwrap();
+    let mut supply = Supply::new(kind);
     for k in 0..n {
         let t = k as f64 * H;
-        a.set_inputs(Inputs { p_s: black_box(supply(kind, t)), p_o: 0.0, f_ext: 0.0 }, Inputs::default()).unwrap();
+        a.set_inputs(Inputs { p_s: black_box(supply.next()), p_o: 0.0, f_ext: 0.0 }, Inputs::default()).unwrap();
         a.advance(t + H).unwrap();
     }
     black_box(a.state());
