@@ -213,7 +213,6 @@ pub fn cmd_bench(args: &[String]) -> Result<(), String> {
     for (row, (_, bare, target)) in rows.iter().zip(&selected) {
         let ratio = per_step(bare).map(|b| row.per_step / b).unwrap_or(f64::NAN);
         let target = match target {
-            Some(t) if row.name.starts_with("bare/") => format!("<= {t}x"),
             Some(t) => format!("<= {t}x {}", if ratio <= *t { "met" } else { "not met" }),
             None => "-".to_string(),
         };
