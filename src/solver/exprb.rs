@@ -83,6 +83,32 @@ fn mm4_sse2(a: &[f64], b: &[f64], c: &mut [f64]) {
     }
 }
 
+/// 1/k! for k = 0..16, by the same divisions in the same order as a loop at run time would do
+/// (`inv_fact[k] = inv_fact[k - 1] / k`), evaluated at compile time.
+const INV_FACT: [f64; 17] = {
+    let mut f = [0.0f64; 17];
+    f[0] = 1.0;
+    let mut k = 1;
+    while k < 17 {
+        f[k] = f[k - 1] / k as f64;
+        k += 1;
+    }
+    f
+};
+
+/// `m + I * c` for a positive finite c, entry by entry as that expression rounds it: c added on
+/// the diagonal, +0.0 (= 0 * c) added off it (which turns a -0.0 into +0.0): the same bits
+/// without the N^2 multiplications of the identity by c.
+#[inline(always)]
+fn plus_identity<const N: usize>(mut m: SMatrix<f64, N, N>, c: f64) -> SMatrix<f64, N, N> {
+    for j in 0..N {
+        for i in 0..N {
+            m[(i, j)] += if i == j { c } else { 0.0 };
+        }
+    }
+    m
+}
+
 /// phi_0 .. phi_3 of the square matrix `a` (phi_0 = exp).
 ///
 /// The matrix is first balanced by a diagonal similarity D^-1 a D with powers of two
@@ -142,18 +168,14 @@ pub fn phi_functions<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N,
     // phi_3(b) = sum_j b^j / (j+3)!, Horner; ||b|| <= 1: the terms left out sum to < 1/16! = 5e-14
     // (relative to phi_3 ~ 1/6: 3e-13), far below any integration tolerance.
     const T: usize = 13;
-    let mut inv_fact = [0.0f64; T + 4];
-    inv_fact[0] = 1.0;
-    for k in 1..T + 4 {
-        inv_fact[k] = inv_fact[k - 1] / k as f64;
-    }
+    let inv_fact = &INV_FACT;
     let mut p3 = id * inv_fact[T + 3];
     for j in (0..T).rev() {
-        p3 = id * inv_fact[j + 3] + mm(&b, &p3);
+        p3 = plus_identity(mm(&b, &p3), inv_fact[j + 3]);
     }
-    let mut p2 = mm(&b, &p3) + id * 0.5;
-    let mut p1 = mm(&b, &p2) + id;
-    let mut p0 = mm(&b, &p1) + id;
+    let mut p2 = plus_identity(mm(&b, &p3), 0.5);
+    let mut p1 = plus_identity(mm(&b, &p2), 1.0);
+    let mut p0 = plus_identity(mm(&b, &p1), 1.0);
     for _ in 0..s {
         let n3 = (mm(&p0, &p3) + p1 * 0.5 + p2 + p3) * 0.125;
         let n2 = (mm(&p0, &p2) + p1 + p2) * 0.25;
@@ -279,6 +301,125 @@ mod tests {
                     p0[(i, j)],
                     e[(i, j)]
                 );
+            }
+        }
+    }
+
+    // The phi functions as first written (generic matrix product, identity times scalar, 1/k!
+    // at run time): the optimised ones must give the same bits.
+    fn mm_ref<const N: usize>(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let (a, b) = (a.as_slice(), b.as_slice());
+        let mut c = [[0.0f64; N]; N]; // c[j][i]: column-major like nalgebra
+        for j in 0..N {
+            for k in 0..N {
+                let bkj = b[k + j * N];
+                for i in 0..N {
+                    c[j][i] += a[i + k * N] * bkj;
+                }
+            }
+        }
+        SMatrix::<f64, N, N>::from_fn(|i, j| c[j][i])
+    }
+    fn phi_reference<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N, N>; 4] {
+        let id = SMatrix::<f64, N, N>::identity();
+        let mut m = *a;
+        let mut d = [1.0f64; N];
+        for _sweep in 0..20 {
+            let mut done = true;
+            for i in 0..N {
+                let (mut c, mut r) = (0.0, 0.0);
+                for j in 0..N {
+                    if j != i {
+                        c += m[(j, i)].abs();
+                        r += m[(i, j)].abs();
+                    }
+                }
+                if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
+                    continue;
+                }
+                let total = c + r;
+                let mut f = 1.0;
+                while c < 0.5 * r {
+                    c *= 2.0;
+                    r *= 0.5;
+                    f *= 2.0;
+                }
+                while c >= 2.0 * r {
+                    c *= 0.5;
+                    r *= 2.0;
+                    f *= 0.5;
+                }
+                if c + r < 0.95 * total {
+                    done = false;
+                    d[i] *= f;
+                    let inv = 1.0 / f; // exact: f is a power of two
+                    for j in 0..N {
+                        m[(j, i)] *= f;
+                        m[(i, j)] *= inv;
+                    }
+                }
+            }
+            if done {
+                break;
+            }
+        }
+        // 1-norm (largest column sum) of the balanced matrix.
+        let norm = (0..N).map(|j| (0..N).map(|i| m[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
+        let mut s = 0;
+        if norm > 1.0 {
+            s = norm.log2().ceil() as i32;
+        }
+        let b = m * 0.5f64.powi(s);
+        // phi_3(b) = sum_j b^j / (j+3)!, Horner; ||b|| <= 1: the terms left out sum to < 1/16! = 5e-14
+        // (relative to phi_3 ~ 1/6: 3e-13), far below any integration tolerance.
+        const T: usize = 13;
+        let mut inv_fact = [0.0f64; T + 4];
+        inv_fact[0] = 1.0;
+        for k in 1..T + 4 {
+            inv_fact[k] = inv_fact[k - 1] / k as f64;
+        }
+        let mut p3 = id * inv_fact[T + 3];
+        for j in (0..T).rev() {
+            p3 = id * inv_fact[j + 3] + mm_ref(&b, &p3);
+        }
+        let mut p2 = mm_ref(&b, &p3) + id * 0.5;
+        let mut p1 = mm_ref(&b, &p2) + id;
+        let mut p0 = mm_ref(&b, &p1) + id;
+        for _ in 0..s {
+            let n3 = (mm_ref(&p0, &p3) + p1 * 0.5 + p2 + p3) * 0.125;
+            let n2 = (mm_ref(&p0, &p2) + p1 + p2) * 0.25;
+            let n1 = (mm_ref(&p0, &p1) + p1) * 0.5;
+            let n0 = mm_ref(&p0, &p0);
+            (p0, p1, p2, p3) = (n0, n1, n2, n3);
+        }
+        // Undo the balancing: phi(a) = D phi(m) D^-1, i.e. entry (i, j) times d_i / d_j (exact).
+        let ratio = SMatrix::<f64, N, N>::from_fn(|i, j| d[i] / d[j]);
+        [p0.component_mul(&ratio), p1.component_mul(&ratio), p2.component_mul(&ratio), p3.component_mul(&ratio)]
+    }
+
+    #[test]
+    fn phi_functions_are_bit_identical_to_the_plain_version() {
+        let mut seed = 0x9e3779b97f4a7c15u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for case in 0..300 {
+            // Scaled like h J of the compressible actuator (rows x, v, p1, p2).
+            let scale = [1e-3, 1.0, 1e6, 1e6];
+            let m4 = SMatrix::<f64, 4, 4>::from_fn(|i, j| {
+                rnd() * scale[i] / scale[j]
+                    * [1e-2, 1.0, 30.0, 300.0][case % 4]
+                    * if (i + j + case) % 7 == 0 { 0.0 } else { 1.0 }
+            });
+            let m2 = SMatrix::<f64, 2, 2>::from_fn(|_, _| rnd() * 50.0);
+            for (a, b) in phi_functions(&m4).iter().zip(phi_reference(&m4).iter()) {
+                assert!(a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits()), "case {case}: {a} vs {b}");
+            }
+            for (a, b) in phi_functions(&m2).iter().zip(phi_reference(&m2).iter()) {
+                assert!(a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits()), "case {case}: {a} vs {b}");
             }
         }
     }
