@@ -89,7 +89,7 @@ impl Supply {
         let p = match self.kind {
             Kind::Step => P,
             Kind::Square => {
-                if (self.k / 1000) % 2 == 0 {
+                if (self.k / 1000).is_multiple_of(2) {
                     P
                 } else {
                     -P
