@@ -287,7 +287,7 @@ impl<const N: usize> OdeSystem<N> for ModeSystem<'_> {
         let st = unpack(y, &self.base);
         pack(&evaluate(self.p, &self.d, &st, &self.u.at(t)).1)
     }
-    #[inline]
+    #[inline(always)]
     fn jacobian(&self, t: f64, y: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
         let st = unpack(y, &self.base);
         let (j, ft) = jacobian(self.p, &self.d, &st, &self.u.at(t), &self.u.du);

@@ -379,6 +379,7 @@ pub fn decide_from_rest(p: &Resolved, stop: i8, fnet: f64) -> Discrete {
 /// Analytic Jacobian of the state derivative, d(dx, dv, dp1, dp2)/d(x, v, p1, p2), and its explicit
 /// time derivative through the inputs' slopes `du`. For the incompressible model only the upper-left
 /// 2x2 block and the first two entries are meaningful.
+#[inline(always)]
 pub fn jacobian(p: &Resolved, d: &Discrete, st: &State, u: &Inputs, du: &Inputs) -> ([[f64; 4]; 4], [f64; 4]) {
     let mut j = [[0.0; 4]; 4];
     let mut ft = [0.0; 4];

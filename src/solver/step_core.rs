@@ -109,6 +109,7 @@ impl<const N: usize> StepCore<N> {
     /// f, df/dy and df/dt at the current point, for the methods that linearise there once per
     /// step (two counted evaluations); an error if any of them is not finite.
     #[allow(clippy::type_complexity)]
+    #[inline(always)]
     pub(crate) fn linearise<S: OdeSystem<N>>(
         &mut self,
         sys: &S,
