@@ -6,9 +6,11 @@
 //! * A change of inputs (or parameters) re-decides the mode at once, at the current time, before
 //!   anything is integrated: a stuck piston whose |F_net| now exceeds the static limit breaks away
 //!   here; a sliding piston keeps its mode.
-//! * Every [`Actuator::advance`] call restarts the integrator at its start time (the explicit one
-//!   with the step size it proposed last, the implicit one with an automatic first step, which
-//!   follows the pressure transient of a held input's jump), and so does every event. The whole
+//! * Every [`Actuator::advance`] call restarts the integrator at its start time (DOPRI5, and
+//!   RODAS while the compressible right-hand side is unchanged, with the step size proposed last;
+//!   EXPRB32 after a change of the compressible right-hand side with the first step that followed
+//!   the previous change; RODAS re-integrating a step with an event with an automatic first step,
+//!   which follows the pressure transient of a held input's jump), and so does every event. The whole
 //!   simulation state is therefore [`Snapshot`]: restoring one and advancing reproduces the
 //!   original run bit for bit.
 //! * Nothing here allocates after construction.
@@ -90,7 +92,7 @@ pub struct Event {
 }
 
 /// Fixed-capacity log of the events since the last [`Actuator::clear_events`].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct EventLog {
     buf: [Event; EVENT_LOG_LEN],
     len: usize,
@@ -104,7 +106,20 @@ impl Default for EventLog {
     }
 }
 
+/// Two logs are equal when they hold the same events (entries past `len` are stale).
+impl PartialEq for EventLog {
+    fn eq(&self, other: &Self) -> bool {
+        self.events() == other.events() && self.dropped == other.dropped
+    }
+}
+
 impl EventLog {
+    /// Forget every event: O(1), the buffer is not rewritten (it is read only up to `len`).
+    #[inline]
+    fn clear(&mut self) {
+        self.len = 0;
+        self.dropped = 0;
+    }
     fn push(&mut self, e: Event) {
         if self.len < EVENT_LOG_LEN {
             self.buf[self.len] = e;
@@ -204,8 +219,8 @@ pub struct Snapshot {
     pub state: State,
     pub discrete: Discrete,
     pub inputs: InputTrack,
-    /// The step size the active integrator proposed last (explicit one when incompressible,
-    /// the exponential one when compressible).
+    /// The step size the active integrator proposed last (explicit one when incompressible;
+    /// when compressible, EXPRB32's or RODAS's, whichever stepped last).
     pub hint: f64,
     /// Compressible: the first step to try after a change of the right-hand side (an input jump).
     pub hint_after_change: f64,
@@ -265,12 +280,14 @@ struct ModeSystem<'a> {
 }
 
 impl<const N: usize> OdeSystem<N> for ModeSystem<'_> {
-    #[inline]
+    // Inlined into the integrators' stages: the loads of the constants and the tests of the
+    // mode and the model variant are then shared by the stages of a step.
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
         let st = unpack(y, &self.base);
         pack(&evaluate(self.p, &self.d, &st, &self.u.at(t)).1)
     }
-    #[inline]
+    #[inline(always)]
     fn jacobian(&self, t: f64, y: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
         let st = unpack(y, &self.base);
         let (j, ft) = jacobian(self.p, &self.d, &st, &self.u.at(t), &self.u.du);
@@ -488,17 +505,8 @@ impl Actuator {
     /// Set the inputs at the current time, with optional slopes (per second) for interpolation.
     /// Re-decides the mode at once if they changed.
     pub fn set_inputs(&mut self, u: Inputs, du: Inputs) -> Result<(), ModelError> {
-        for (name, value) in [
-            ("p_s", u.p_s),
-            ("p_o", u.p_o),
-            ("F_ext", u.f_ext),
-            ("der(p_s)", du.p_s),
-            ("der(p_o)", du.p_o),
-            ("der(F_ext)", du.f_ext),
-        ] {
-            if !value.is_finite() {
-                return Err(ModelError::NonFiniteInput { name, value });
-            }
+        if !(u.is_finite() && du.is_finite()) {
+            return Err(Self::first_non_finite(u, du));
         }
         let track = InputTrack { t0: self.t, u, du };
         if track.at(self.t) != self.inputs.at(self.t) || du != self.inputs.du {
@@ -509,6 +517,26 @@ impl Actuator {
             self.settle();
         }
         Ok(())
+    }
+
+    /// The error for the first non-finite input or slope (out of line: the per-step path only
+    /// tests that all are finite).
+    #[cold]
+    #[inline(never)]
+    fn first_non_finite(u: Inputs, du: Inputs) -> ModelError {
+        for (name, value) in [
+            ("p_s", u.p_s),
+            ("p_o", u.p_o),
+            ("F_ext", u.f_ext),
+            ("der(p_s)", du.p_s),
+            ("der(p_o)", du.p_o),
+            ("der(F_ext)", du.f_ext),
+        ] {
+            if !value.is_finite() {
+                return ModelError::NonFiniteInput { name, value };
+            }
+        }
+        unreachable!("called with finite inputs and slopes")
     }
 
     /// Discrete decision at the current time for a piston at rest: stuck, or in a sliding mode
@@ -561,9 +589,16 @@ impl Actuator {
         self.settle();
         // Restart at every call: the integrator's memory is then fully described by its step hint.
         self.restart = true;
-        // Compressible: EXPRB32 (exact on the linear, stiff pressure dynamics, so the transient of
-        // a held input's jump costs nothing) steps; a step that contains an event is integrated
-        // again with RODAS, whose dense output locates it.
+        // Compressible, inputs set at this instant (a held input's jump): EXPRB32 steps (exact
+        // on the linear, stiff pressure dynamics, so the transient of the jump costs nothing); a
+        // step that contains an event is integrated again with RODAS, whose dense output locates
+        // it. Inputs held since an earlier call: RODAS steps the whole call with the step size
+        // proposed last: no pressure transient to follow, and far fewer operations per step than
+        // EXPRB32's phi functions of the 4 x 4 Jacobian. The choice depends only on the
+        // simulation state (`inputs.t0` and `t` are in the snapshot).
+        // After an event the right-hand side has changed (the flows through the piston, the
+        // mode): EXPRB32 again for the rest of the call, for the pressure transient it starts.
+        let mut rodas_call = self.p.compressible && self.inputs.t0 != self.t;
         let mut rodas_until = f64::NEG_INFINITY;
         let mut on_rodas = false;
         while self.t < t_end {
@@ -602,6 +637,33 @@ impl Actuator {
                     0.0,
                     self.zeno_hold,
                 );
+                if r.is_ok() {
+                    self.exprb.set_step_hint(self.rodas.step_hint());
+                }
+                let after = self.rodas.stats();
+                self.count(before, after);
+                r
+            } else if rodas_call {
+                // Inputs held since an earlier call: RODAS with the step size proposed last (also
+                // after an event in this call; its dense output locates events).
+                let before = self.rodas.stats();
+                let hint = self.rodas.step_hint();
+                let r = step_mode(
+                    &mut self.rodas,
+                    &self.p,
+                    self.disc,
+                    &self.inputs,
+                    self.st,
+                    self.t,
+                    t_end,
+                    restart,
+                    hint,
+                    self.zeno_hold,
+                );
+                if r.is_ok() {
+                    // The snapshot's hint: the proposal of whichever integrator stepped last.
+                    self.exprb.set_step_hint(self.rodas.step_hint());
+                }
                 let after = self.rodas.stats();
                 self.count(before, after);
                 r
@@ -626,6 +688,9 @@ impl Actuator {
                 );
                 if restart == Restart::Yes && r.is_ok() {
                     self.first_hint = self.exprb.step_hint();
+                }
+                if r.is_ok() {
+                    self.rodas.set_step_hint(self.exprb.step_hint());
                 }
                 let after = self.exprb.stats();
                 self.count(before, after);
@@ -665,6 +730,7 @@ impl Actuator {
                     self.st = s;
                     self.handle(kind);
                     self.restart = true;
+                    rodas_call = false;
                 }
                 Outcome::Redo(t1) => {
                     rodas_until = t1;
@@ -714,6 +780,29 @@ impl Actuator {
         } else {
             self.record(kind.into(), nd);
         }
+    }
+
+    /// The chamber pressures (p1, p2) at the current time, bit for bit `outputs().p1` and
+    /// `outputs().p2`, without the rest of the outputs (no friction law, no `exp`): for a check
+    /// at every communication point such as the FMI layer's vacuum warning.
+    #[inline]
+    pub fn chamber_pressures(&self) -> (f64, f64) {
+        let p = &self.p;
+        if p.compressible {
+            return (self.st.p1, self.st.p2);
+        }
+        let u = self.inputs.at(self.t);
+        // As in physics::evaluate: q1 = A_p v + G_L dp (v is the state's, also when stuck).
+        let dp = dp_of(p, &self.st, &u);
+        let q1 = p.a_p * self.st.v + p.g_l * dp;
+        (u.p_s - p.r1 * q1, u.p_o + p.r2 * q1)
+    }
+
+    /// The lower of the two chamber pressures at the current time (see `chamber_pressures`).
+    #[inline]
+    pub fn min_pressure(&self) -> f64 {
+        let (p1, p2) = self.chamber_pressures();
+        p1.min(p2)
     }
 
     /// Outputs at the current time.
@@ -782,8 +871,11 @@ impl Actuator {
     pub fn events(&self) -> &EventLog {
         &self.log
     }
+    /// Forget the logged events. Cheap (no rewrite of the buffer): an FMI layer may call it
+    /// at every call.
+    #[inline]
     pub fn clear_events(&mut self) {
-        self.log = EventLog::default();
+        self.log.clear();
     }
 
     // ---- for an external solver (Model Exchange) ----
@@ -938,8 +1030,8 @@ impl Actuator {
             state: self.st,
             discrete: self.disc,
             inputs: self.inputs,
+            // Compressible: both integrators hold the proposal of the one that stepped last.
             hint: if self.p.compressible { self.exprb.step_hint() } else { self.dopri.step_hint() },
-            // RODAS always restarts with an automatic first step: its hint never matters.
             hint_after_change: self.first_hint,
             zeno_streak: self.zeno_streak,
             zeno_hold: self.zeno_hold,
@@ -959,6 +1051,7 @@ impl Actuator {
         a.inputs = s.inputs;
         if p.compressible {
             a.exprb.set_step_hint(s.hint);
+            a.rodas.set_step_hint(s.hint);
         } else {
             a.dopri.set_step_hint(s.hint);
         }
@@ -1036,6 +1129,50 @@ mod tests {
                         d[i]
                     );
                 }
+            }
+        }
+    }
+
+    /// `chamber_pressures` gives the bits of `outputs().p1, p2` all along runs that slide,
+    /// stick and change inputs, incompressible and compressible.
+    #[test]
+    fn chamber_pressures_are_the_outputs() {
+        for compressible in [false, true] {
+            let mut a = Actuator::new(Params { compressible, ..Params::default() }).unwrap();
+            for k in 0..600 {
+                let t = k as f64 * 1e-3;
+                let p_s = if (k / 150) % 2 == 0 { 6.9e4 } else { -2e4 + 1e5 * t };
+                a.set_inputs(Inputs { p_s, p_o: 1e3, f_ext: 0.5 }, Inputs::default()).unwrap();
+                a.advance(t + 1e-3).unwrap();
+                let o = a.outputs();
+                let (p1, p2) = a.chamber_pressures();
+                assert_eq!((p1.to_bits(), p2.to_bits()), (o.p1.to_bits(), o.p2.to_bits()), "t = {t}");
+                assert_eq!(a.min_pressure(), o.p1.min(o.p2));
+            }
+        }
+    }
+
+    /// Compressible with held inputs (RODAS steps, with the hint in the snapshot) and with
+    /// inputs that change at every call (EXPRB32): a restored actuator continues bit for bit.
+    #[test]
+    fn compressible_restore_continues_bit_for_bit_with_held_and_changing_inputs() {
+        for sine in [false, true] {
+            let p_s = |k: usize| if sine { 6.9e4 * (k as f64 * 1e-3 * std::f64::consts::PI).sin() } else { 6.9e4 };
+            let drive = |a: &mut Actuator, k: usize| {
+                let t = k as f64 * 1e-3;
+                a.set_inputs(Inputs { p_s: p_s(k), ..Default::default() }, Inputs::default()).unwrap();
+                a.advance(t + 1e-3).unwrap();
+            };
+            let mut a = Actuator::new(Params { compressible: true, ..Params::default() }).unwrap();
+            for k in 0..300 {
+                drive(&mut a, k);
+            }
+            let mut b = Actuator::new(Params::default()).unwrap();
+            b.restore(&a.snapshot()).unwrap();
+            for k in 300..700 {
+                drive(&mut a, k);
+                drive(&mut b, k);
+                assert_eq!(a.outputs(), b.outputs(), "sine={sine}: diverged at step {k}");
             }
         }
     }
