@@ -45,7 +45,8 @@ Commands:
           if anything fails
   demo    build the FMU and simulate a 6.9e4 Pa supply step with fmpy (scripts/demo.py):
           prints t63, v_ss and the steady state, saves plots into out/
-  bench   cargo bench [args] (pass-through)
+  bench   instructions per 1 ms step under callgrind, against the bare integrators
+          ([--steps N1,N2] [--list] [FILTER...]); `bench wall [args]`: cargo bench --bench advance
   help    this text
 ";
 
@@ -707,9 +708,21 @@ fn cmd_demo(args: &[String]) -> Result<()> {
     run(&mut c)
 }
 
+/// `bench`: instructions per 1 ms step under callgrind (xtask/src/bench.rs); `bench wall ...`:
+/// the wall-time benchmark `cargo bench --bench advance` with the further arguments.
 fn cmd_bench(args: &[String]) -> Result<()> {
     ensure_libclang()?;
-    run(cargo().arg("bench").args(args.iter().map(OsStr::new)))
+    match args.split_first() {
+        Some((w, rest)) if w == "wall" => {
+            run(cargo().args(["bench", "--bench", "advance"]).args(rest.iter().map(OsStr::new)))
+        }
+        _ => {
+            if !have("valgrind") {
+                return Err("valgrind is needed for the instruction counts: apt-get install -y valgrind".into());
+            }
+            xtask::bench::cmd_bench(args)
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

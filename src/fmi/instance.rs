@@ -181,10 +181,11 @@ impl Instance {
     /// cavitation is not modelled. Allocates only when it warns.
     pub fn vacuum_check(&mut self) -> Status {
         let Some(m) = self.model.as_ref() else { return Status::Ok };
-        let o = m.outputs();
-        if o.p1 >= VACUUM_GAUGE && o.p2 >= VACUUM_GAUGE {
+        let (p1, p2) = m.chamber_pressures();
+        if p1 >= VACUUM_GAUGE && p2 >= VACUUM_GAUGE {
             return Status::Ok;
         }
+        let o = m.outputs();
         let low: Vec<String> = [("p1", o.p1), ("p2", o.p2)]
             .iter()
             .filter(|(_, p)| *p < VACUUM_GAUGE)

@@ -1,4 +1,6 @@
 //! The xtask's modules (build_fmu.rs is the binary's entry point and holds the commands):
+//! * [`bench`]: the instruction-count benchmark (callgrind);
 //! * [`docs`]: docs/MODEL.md rendered for the FMU's documentation/.
 
+pub mod bench;
 pub mod docs;
