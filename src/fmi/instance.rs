@@ -139,12 +139,19 @@ impl Instance {
     }
 
     /// Log the model's events since the last call (logEvents) and clear them.
+    #[inline]
     pub fn flush_events(&mut self) {
+        match self.model.as_ref() {
+            Some(m) if !m.events().is_empty() || m.events().dropped > 0 => self.log_events(),
+            _ => {}
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn log_events(&mut self) {
         let Some(m) = self.model.as_mut() else { return };
         let log = m.events();
-        if log.is_empty() && log.dropped == 0 {
-            return;
-        }
         if self.log.is_on(LogCat::Events) {
             let t0 = self.s.start_time;
             for e in log.events() {

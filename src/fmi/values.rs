@@ -178,6 +178,13 @@ pub fn lookup(r: u32, fam: Family) -> FmiResult<&'static Var> {
     Ok(v)
 }
 
+/// The error for a NaN or infinite value (out of line: the hot paths only branch to it).
+#[cold]
+#[inline(never)]
+fn non_finite_value(r: u32, x: f64) -> FmiError {
+    FmiError::NonFinite { what: format!("value of {}", vars::name_of(r)), value: x }
+}
+
 /// Lazily computed values for one get call.
 #[derive(Default)]
 struct Cache {
@@ -264,7 +271,7 @@ impl Instance {
     /// Whether `v` may be set to `x` now (type family already checked).
     fn check_settable(&self, v: &'static Var, x: f64) -> FmiResult<()> {
         if !x.is_finite() {
-            return Err(FmiError::NonFinite { what: format!("value of {}", v.name), value: x });
+            return Err(non_finite_value(v.vr, x));
         }
         if self.s.phase == Phase::ContinuousTimeMode && v.causality != Causality::Input {
             return Err(FmiError::NotSettable {
@@ -296,51 +303,68 @@ impl Instance {
         }
     }
 
-    /// Set `vrs[i]` to `value(i)`, without allocating; all or nothing. The parameters are copied
-    /// only when a parameter is among `vrs`.
+    /// Set `vrs[i]` to `value(i)`, without allocating; all or nothing. Inputs (the common case
+    /// between steps) take a short path: a Real input is settable in every state fmi2SetReal is
+    /// allowed in, so only its value is checked. The parameters are copied only when a parameter
+    /// is among `vrs`.
     pub fn set_values_with(&mut self, vrs: &[u32], value: impl Fn(usize) -> f64, fam: Family) -> FmiResult<Status> {
-        let mut any_param = false;
-        for (i, &r) in vrs.iter().enumerate() {
-            let v = lookup(r, fam)?;
-            self.check_settable(v, value(i))?;
-            any_param |= v.causality == Causality::Parameter;
-        }
         let mut u = self.s.u;
-        let mut inputs_changed = false;
-        let mut params = any_param.then_some(self.s.params);
+        let (mut inputs_changed, mut any_param) = (false, false);
         for (i, &r) in vrs.iter().enumerate() {
             let x = value(i);
-            if let Some(slot) = input_slot(&mut u, r) {
-                *slot = x;
-                inputs_changed = true;
-            } else if let Some(p) = params.as_mut() {
-                p.set(r, x);
+            if fam == Family::Real {
+                if let Some(slot) = input_slot(&mut u, r) {
+                    if !x.is_finite() {
+                        return Err(non_finite_value(r, x));
+                    }
+                    *slot = x;
+                    inputs_changed = true;
+                    continue;
+                }
             }
+            let v = lookup(r, fam)?;
+            self.check_settable(v, x)?;
+            any_param |= v.causality == Causality::Parameter;
+        }
+        if !any_param {
+            if inputs_changed {
+                self.apply_inputs(u)?;
+            }
+            self.flush_events();
+            return Ok(Status::Ok);
+        }
+        let mut p = self.s.params;
+        for (i, &r) in vrs.iter().enumerate() {
+            p.set(r, value(i)); // false for the inputs among them
         }
         let mut warning = None;
         if let Some(m) = self.model.as_mut() {
-            if let Some(p) = params {
-                m.set_params(p)?; // validated; nothing changes on error
-                warning = m.divergence_warning();
-            }
-            if inputs_changed {
-                if self.s.interface == Interface::ModelExchange {
-                    // the mode changes only in fmi2NewDiscreteStates
-                    m.me_set_inputs(u)?;
-                } else {
-                    m.set_inputs(u, self.s.du)?;
-                }
-            }
+            m.set_params(p)?; // validated; nothing changes on error
+            warning = m.divergence_warning();
         }
-        if let Some(p) = params {
-            self.s.params = p;
+        self.s.params = p;
+        if inputs_changed {
+            self.apply_inputs(u)?;
         }
-        self.s.u = u;
         self.flush_events();
         Ok(match warning {
             Some(w) => self.warn(&format!("tuned parameters: {w}")),
             None => Status::Ok,
         })
+    }
+
+    /// New input values: to the model (Model Exchange: the mode changes only in
+    /// fmi2NewDiscreteStates), then to the layer's state.
+    fn apply_inputs(&mut self, u: Inputs) -> FmiResult<()> {
+        if let Some(m) = self.model.as_mut() {
+            if self.s.interface == Interface::ModelExchange {
+                m.me_set_inputs(u)?;
+            } else {
+                m.set_inputs(u, self.s.du)?;
+            }
+        }
+        self.s.u = u;
+        Ok(())
     }
 
     /// Record input derivatives (fmi2SetRealInputDerivatives, order 1 only).
