@@ -18,7 +18,9 @@ impl Instance {
         if !(h > 0.0 && h.is_finite()) {
             return Err(FmiError::BadStepSize { value: h });
         }
-        let now = self.time();
+        let start = self.s.start_time;
+        let m = self.model.as_mut().expect("stepComplete has a model");
+        let now = start + m.time();
         let tol = 1e-9 * now.abs().max(1.0) + 1e-12;
         if (tc - now).abs() > tol {
             return Err(FmiError::TimeMismatch { given: tc, expected: now });
@@ -29,8 +31,6 @@ impl Instance {
                 return Err(FmiError::PastStopTime { target, stop });
             }
         }
-        let start = self.s.start_time;
-        let m = self.model.as_mut().expect("stepComplete has a model");
         let t_end = (target - start).max(m.time());
         let r = m.advance(t_end);
         let reached = start + m.time();

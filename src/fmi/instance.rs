@@ -186,12 +186,20 @@ impl Instance {
 
     /// Warn (logStatusWarning, fmi2Warning) when a chamber pressure is below absolute vacuum:
     /// cavitation is not modelled. Allocates only when it warns.
+    #[inline]
     pub fn vacuum_check(&mut self) -> Status {
         let Some(m) = self.model.as_ref() else { return Status::Ok };
         let (p1, p2) = m.chamber_pressures();
         if p1 >= VACUUM_GAUGE && p2 >= VACUUM_GAUGE {
             return Status::Ok;
         }
+        self.vacuum_warning()
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn vacuum_warning(&mut self) -> Status {
+        let Some(m) = self.model.as_ref() else { return Status::Ok };
         let o = m.outputs();
         let low: Vec<String> = [("p1", o.p1), ("p2", o.p2)]
             .iter()
