@@ -18,10 +18,10 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::analysis::{linear, Linear};
-use super::params::{ParamError, Params, Resolved, PRESSURE_ATOL_SCALE};
+use super::params::{FrictionModel, ParamError, Params, Resolved, PRESSURE_ATOL_SCALE};
 use super::physics::{
-    decide_from_rest, dp_of, evaluate, f_net, indicators, jacobian, Discrete, EventKind, InputTrack, Inputs, Outputs,
-    State, N_INDICATORS,
+    decide_from_rest, dp_of, evaluate, evaluate_with, f_net, indicators, jacobian, jacobian_with, Discrete, EventKind,
+    InputTrack, Inputs, Outputs, State, N_INDICATORS,
 };
 use crate::solver::{Dopri5, Exprb32, Integrator, OdeSystem, Rodas4, StepError, Tolerances};
 
@@ -295,6 +295,78 @@ impl<const N: usize> OdeSystem<N> for ModeSystem<'_> {
     }
 }
 
+/// The friction law of index `i` (1..=6, as `FrictionModel`'s discriminants), for const generics.
+const fn law_of(i: u8) -> FrictionModel {
+    match i {
+        1 => FrictionModel::ViscoElastic,
+        2 => FrictionModel::IdealViscous,
+        3 => FrictionModel::Linearized,
+        4 => FrictionModel::Dry,
+        5 => FrictionModel::PressureOnly,
+        _ => FrictionModel::ViscousPressure,
+    }
+}
+
+/// Evaluate `$body` with `$L` a constant `u8` naming the friction law `$law` (see [`law_of`]).
+macro_rules! with_law {
+    ($law:expr, $L:ident => $body:expr) => {
+        match $law {
+            FrictionModel::ViscoElastic => {
+                const $L: u8 = 1;
+                $body
+            }
+            FrictionModel::IdealViscous => {
+                const $L: u8 = 2;
+                $body
+            }
+            FrictionModel::Linearized => {
+                const $L: u8 = 3;
+                $body
+            }
+            FrictionModel::Dry => {
+                const $L: u8 = 4;
+                $body
+            }
+            FrictionModel::PressureOnly => {
+                const $L: u8 = 5;
+                $body
+            }
+            FrictionModel::ViscousPressure => {
+                const $L: u8 = 6;
+                $body
+            }
+        }
+    };
+}
+
+/// [`ModeSystem`] for inputs held over the call (no slopes, so `InputTrack::at` gives the same
+/// bits at every time from the call's start on: evaluated once), with the friction law (`LAW`,
+/// see [`law_of`]) and the model variant (`COMPRESSIBLE`) fixed at compile time: no selection
+/// of either in the stages. Same operations as `ModeSystem`, so the same bits.
+struct HeldSystem<'a, const LAW: u8, const COMPRESSIBLE: bool> {
+    p: &'a Resolved,
+    d: Discrete,
+    /// The inputs, `InputTrack::at` of any time of the call.
+    u: Inputs,
+    /// Their slopes (zero, possibly of either sign: they enter df/dt as they are).
+    du: Inputs,
+    base: State,
+}
+
+impl<const N: usize, const LAW: u8, const COMPRESSIBLE: bool> OdeSystem<N> for HeldSystem<'_, LAW, COMPRESSIBLE> {
+    #[inline(always)]
+    fn rhs(&self, _t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
+        let st = unpack(y, &self.base);
+        pack(&evaluate_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, &st, &self.u).1)
+    }
+    #[inline(always)]
+    fn jacobian(&self, _t: f64, y: &SVector<f64, N>) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        let st = unpack(y, &self.base);
+        let (j, ft) = jacobian_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, &st, &self.u, &self.du);
+        (SMatrix::<f64, N, N>::from_fn(|i, k| j[i][k]), SVector::<f64, N>::from_fn(|i, _| ft[i]))
+    }
+}
+
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Restart {
     No,
@@ -346,10 +418,13 @@ fn locate(g: impl Fn(f64) -> f64, mut a: f64, mut ga: f64, mut b: f64, mut gb: f
     b
 }
 
-/// One accepted integrator step of the current mode, cut at the earliest event inside it.
+/// One accepted integrator step of the current mode (`sys`: its right-hand side), cut at the
+/// earliest event inside it.
 #[allow(clippy::too_many_arguments)]
-fn step_mode<I: Integrator<N>, const N: usize>(
+#[inline(always)]
+fn step_mode<I: Integrator<N>, S: OdeSystem<N>, const N: usize>(
     integ: &mut I,
+    sys: &S,
     p: &Resolved,
     d: Discrete,
     u: &InputTrack,
@@ -361,7 +436,6 @@ fn step_mode<I: Integrator<N>, const N: usize>(
     first_hint: f64,
     zeno_hold: bool,
 ) -> Result<Outcome, StepError> {
-    let sys = ModeSystem { p, d, u, base: st };
     match restart {
         Restart::No => {}
         Restart::SameRhs => integ.reset_same_rhs(t, &pack::<N>(&st)),
@@ -378,11 +452,17 @@ fn step_mode<I: Integrator<N>, const N: usize>(
         }
         s
     };
-    let g0 = indicators(p, &d, &st, &u.at(t));
-    integ.step(&sys, t_end)?;
+    integ.step(sys, t_end)?;
     let t1 = integ.t();
     let st1 = fix(unpack(integ.y(), &st));
     let g1 = indicators(p, &d, &st1, &u.at(t1));
+    // Only the indicators of the current mode can be negative (the others are 1): no event is
+    // due unless one of those is (the loop below would find none).
+    let due = if stuck { !zeno_hold && (g1[1] < 0.0 || g1[2] < 0.0) } else { g1[0] < 0.0 || g1[3] < 0.0 };
+    if !due {
+        return Ok(Outcome::Reached(t1, st1));
+    }
+    let g0 = indicators(p, &d, &st, &u.at(t));
     let mut first: Option<(f64, usize)> = None;
     for i in 0..N_INDICATORS {
         if zeno_hold && (i == 1 || i == 2) {
@@ -601,6 +681,10 @@ impl Actuator {
         let mut rodas_call = self.p.compressible && self.inputs.t0 != self.t;
         let mut rodas_until = f64::NEG_INFINITY;
         let mut on_rodas = false;
+        // Inputs without slopes: their value at the call's start is `InputTrack::at` of every
+        // later time too (u + du*dt with du = +-0 and dt >= +0 of one sign), so the right-hand
+        // sides take it as a constant (`HeldSystem`).
+        let held = self.held_inputs();
         while self.t < t_end {
             if self.disc.mode == 0 && !self.p.compressible && (self.inputs.is_constant() || self.zeno_hold) {
                 // Nothing can move and no event can occur: x frozen, v = a = 0.
@@ -625,8 +709,10 @@ impl Actuator {
                 let t_max = rodas_until.min(t_end);
                 // RODAS restarts with an automatic first step, which follows the pressure transient
                 // that a held input's jump starts.
+                let sys = ModeSystem { p: &self.p, d: self.disc, u: &self.inputs, base: self.st };
                 let r = step_mode(
                     &mut self.rodas,
+                    &sys,
                     &self.p,
                     self.disc,
                     &self.inputs,
@@ -648,18 +734,35 @@ impl Actuator {
                 // after an event in this call; its dense output locates events).
                 let before = self.rodas.stats();
                 let hint = self.rodas.step_hint();
-                let r = step_mode(
-                    &mut self.rodas,
-                    &self.p,
-                    self.disc,
-                    &self.inputs,
-                    self.st,
-                    self.t,
-                    t_end,
-                    restart,
-                    hint,
-                    self.zeno_hold,
-                );
+                let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
+                let r = match held {
+                    Some(u) => with_law!(p.law, L => step_mode(
+                        &mut self.rodas,
+                        &HeldSystem::<L, true> { p, d, u, du: self.inputs.du, base: st },
+                        p,
+                        d,
+                        &self.inputs,
+                        st,
+                        t,
+                        t_end,
+                        restart,
+                        hint,
+                        zh,
+                    )),
+                    None => step_mode(
+                        &mut self.rodas,
+                        &ModeSystem { p, d, u: &self.inputs, base: st },
+                        p,
+                        d,
+                        &self.inputs,
+                        st,
+                        t,
+                        t_end,
+                        restart,
+                        hint,
+                        zh,
+                    ),
+                };
                 if r.is_ok() {
                     // The snapshot's hint: the proposal of whichever integrator stepped last.
                     self.exprb.set_step_hint(self.rodas.step_hint());
@@ -674,8 +777,10 @@ impl Actuator {
                 // After an input change the first step starts in the pressure transient, whose
                 // interplay with the slowly varying volumes limits it: try the step that followed
                 // the previous change, not the last (long) one.
+                let sys = ModeSystem { p: &self.p, d: self.disc, u: &self.inputs, base: self.st };
                 let r = step_mode(
                     &mut self.exprb,
+                    &sys,
                     &self.p,
                     self.disc,
                     &self.inputs,
@@ -698,18 +803,35 @@ impl Actuator {
             } else {
                 let before = self.dopri.stats();
                 let hint = self.dopri.step_hint();
-                let r = step_mode(
-                    &mut self.dopri,
-                    &self.p,
-                    self.disc,
-                    &self.inputs,
-                    self.st,
-                    self.t,
-                    t_end,
-                    restart,
-                    hint,
-                    self.zeno_hold,
-                );
+                let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
+                let r = match held {
+                    Some(u) => with_law!(p.law, L => step_mode(
+                        &mut self.dopri,
+                        &HeldSystem::<L, false> { p, d, u, du: self.inputs.du, base: st },
+                        p,
+                        d,
+                        &self.inputs,
+                        st,
+                        t,
+                        t_end,
+                        restart,
+                        hint,
+                        zh,
+                    )),
+                    None => step_mode(
+                        &mut self.dopri,
+                        &ModeSystem { p, d, u: &self.inputs, base: st },
+                        p,
+                        d,
+                        &self.inputs,
+                        st,
+                        t,
+                        t_end,
+                        restart,
+                        hint,
+                        zh,
+                    ),
+                };
                 let after = self.dopri.stats();
                 self.count(before, after);
                 r
@@ -741,6 +863,17 @@ impl Actuator {
         self.t = t_end;
         rep.events = self.counters.events - events_before;
         Ok(rep)
+    }
+
+    /// The inputs as constants for the rest of the call when they have no slopes (see `advance`).
+    #[inline]
+    fn held_inputs(&self) -> Option<Inputs> {
+        let dt = self.t - self.inputs.t0;
+        if self.inputs.is_constant() && dt >= 0.0 && dt.is_sign_positive() {
+            Some(self.inputs.at(self.t))
+        } else {
+            None
+        }
     }
 
     fn count(&mut self, before: crate::solver::Stats, after: crate::solver::Stats) {

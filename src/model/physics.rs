@@ -218,11 +218,18 @@ impl EventKind {
 /// crossing can be located; it equals |v| wherever the mode is consistent.
 #[inline(always)]
 pub fn sliding_friction<T: Scalar>(p: &Resolved, s: f64, v: T, dp: T) -> Friction<T> {
+    sliding_friction_law(p.law, p, s, v, dp)
+}
+
+/// [`sliding_friction`] with the law given apart from `p` (a constant there makes the law's
+/// selection disappear from a specialised right-hand side; same operations).
+#[inline(always)]
+pub fn sliding_friction_law<T: Scalar>(law: FrictionModel, p: &Resolved, s: f64, v: T, dp: T) -> Friction<T> {
     let c = T::c;
     let zero = c(0.0);
     let f_p = c(p.gamma_eff * p.a_p) * dp;
     let decay = || (c(-p.xi * s) * v).exp();
-    match p.law {
+    match law {
         FrictionModel::ViscoElastic => {
             let e = decay();
             Friction { f_e: c(p.f0 * s) * e, f_s: c(p.delta) * v * e, f_p }
@@ -238,7 +245,13 @@ pub fn sliding_friction<T: Scalar>(p: &Resolved, s: f64, v: T, dp: T) -> Frictio
 /// d(F_e + F_s)/dv of the sliding friction (exact, by forward differentiation).
 #[inline]
 pub fn sliding_friction_dv(p: &Resolved, s: f64, v: f64, dp: f64) -> f64 {
-    let f = sliding_friction(p, s, Dual::new(v, 1.0), Dual::c(dp));
+    sliding_friction_dv_law(p.law, p, s, v, dp)
+}
+
+/// [`sliding_friction_dv`] with the law given apart from `p`.
+#[inline(always)]
+pub fn sliding_friction_dv_law(law: FrictionModel, p: &Resolved, s: f64, v: f64, dp: f64) -> f64 {
+    let f = sliding_friction_law(law, p, s, Dual::new(v, 1.0), Dual::c(dp));
     f.f_e.d + f.f_s.d
 }
 
@@ -257,7 +270,13 @@ pub fn f_net<T: Scalar>(p: &Resolved, x: T, dp: T, u: &Inputs<T>) -> T {
 /// Pressure differential of the current state (algebraic or state).
 #[inline(always)]
 pub fn dp_of<T: Scalar>(p: &Resolved, st: &State<T>, u: &Inputs<T>) -> T {
-    if p.compressible {
+    dp_of_variant(p.compressible, p, st, u)
+}
+
+/// [`dp_of`] with the model variant given apart from `p`.
+#[inline(always)]
+fn dp_of_variant<T: Scalar>(compressible: bool, p: &Resolved, st: &State<T>, u: &Inputs<T>) -> T {
+    if compressible {
         st.p1 - st.p2
     } else {
         dp_incompressible(p, st.v, u)
@@ -276,10 +295,24 @@ pub fn volumes<T: Scalar>(p: &Resolved, x: T) -> (T, T) {
 /// Stuck: v = a = 0 exactly, x frozen, F_e is the reaction F_net and F_s = 0.
 #[inline(always)]
 pub fn evaluate<T: Scalar>(p: &Resolved, d: &Discrete, st: &State<T>, u: &Inputs<T>) -> (Outputs<T>, State<T>) {
+    evaluate_with(p.law, p.compressible, p, d, st, u)
+}
+
+/// [`evaluate`] with the friction law and the model variant given apart from `p` (constants
+/// there specialise it at compile time; the operations are the same).
+#[inline(always)]
+pub fn evaluate_with<T: Scalar>(
+    law: FrictionModel,
+    compressible: bool,
+    p: &Resolved,
+    d: &Discrete,
+    st: &State<T>,
+    u: &Inputs<T>,
+) -> (Outputs<T>, State<T>) {
     let c = T::c;
-    let dp = dp_of(p, st, u);
+    let dp = dp_of_variant(compressible, p, st, u);
     let q_l = c(p.g_l) * dp;
-    let (p1, p2, q1, q2) = if p.compressible {
+    let (p1, p2, q1, q2) = if compressible {
         (st.p1, st.p2, (u.p_s - st.p1) / c(p.r1), (st.p2 - u.p_o) / c(p.r2))
     } else {
         let q1 = c(p.a_p) * st.v + q_l;
@@ -289,11 +322,11 @@ pub fn evaluate<T: Scalar>(p: &Resolved, d: &Discrete, st: &State<T>, u: &Inputs
         let f_p = c(p.gamma_eff * p.a_p) * dp;
         (Friction { f_e: f_net(p, st.x, dp, u), f_s: c(0.0), f_p }, c(0.0), c(0.0))
     } else {
-        let fr = sliding_friction(p, d.mode as f64, st.v, dp);
+        let fr = sliding_friction_law(law, p, d.mode as f64, st.v, dp);
         let a = (c(p.a_p) * dp - fr.total() - c(p.c) * st.v - c(p.k_o) * st.x + u.f_ext) / c(p.m);
         (fr, st.v, a)
     };
-    let (dp1, dp2) = if p.compressible {
+    let (dp1, dp2) = if compressible {
         let (v1, v2) = volumes(p, st.x);
         let flow = c(p.a_p) * v;
         (c(p.beta_e) * (q1 - q_l - flow) / v1, c(p.beta_e) * (q_l - q2 + flow) / v2)
@@ -381,14 +414,28 @@ pub fn decide_from_rest(p: &Resolved, stop: i8, fnet: f64) -> Discrete {
 /// 2x2 block and the first two entries are meaningful.
 #[inline(always)]
 pub fn jacobian(p: &Resolved, d: &Discrete, st: &State, u: &Inputs, du: &Inputs) -> ([[f64; 4]; 4], [f64; 4]) {
+    jacobian_with(p.law, p.compressible, p, d, st, u, du)
+}
+
+/// [`jacobian`] with the friction law and the model variant given apart from `p`.
+#[inline(always)]
+pub fn jacobian_with(
+    law: FrictionModel,
+    compressible: bool,
+    p: &Resolved,
+    d: &Discrete,
+    st: &State,
+    u: &Inputs,
+    du: &Inputs,
+) -> ([[f64; 4]; 4], [f64; 4]) {
     let mut j = [[0.0; 4]; 4];
     let mut ft = [0.0; 4];
     let sliding = d.mode != 0;
     let v = if sliding { st.v } else { 0.0 };
-    if p.compressible {
+    if compressible {
         let dp = st.p1 - st.p2;
         if sliding {
-            let dfdv = sliding_friction_dv(p, d.mode as f64, st.v, dp);
+            let dfdv = sliding_friction_dv_law(law, p, d.mode as f64, st.v, dp);
             j[0][1] = 1.0;
             j[1][0] = -p.k_o / p.m;
             j[1][1] = -(dfdv + p.c) / p.m;
@@ -418,7 +465,7 @@ pub fn jacobian(p: &Resolved, d: &Discrete, st: &State, u: &Inputs, du: &Inputs)
         ft[3] = b2 * du.p_o / p.r2;
     } else if sliding {
         let dp = dp_incompressible(p, st.v, u);
-        let dfdv = sliding_friction_dv(p, d.mode as f64, st.v, dp);
+        let dfdv = sliding_friction_dv_law(law, p, d.mode as f64, st.v, dp);
         let ddp_dv = -(p.r1 + p.r2) * p.a_p / p.alpha;
         j[0][1] = 1.0;
         j[1][0] = -p.k_o / p.m;
