@@ -158,13 +158,10 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
             let k7 = sys.rhs(t_new, &y1);
             self.core.stats.rhs_evals += 6;
 
-            let finite = all_finite(&k2)
-                && all_finite(&k3)
-                && all_finite(&k4)
-                && all_finite(&k5)
-                && all_finite(&k6)
-                && all_finite(&y1)
-                && all_finite(&k7);
+            // x * 0 is 0 for a finite x and NaN otherwise, and a sum of zeros cannot overflow: one
+            // test of the sum says whether all of them are finite.
+            let zeros = (k2 * 0.0 + k3 * 0.0) + (k4 * 0.0 + k5 * 0.0) + (k6 * 0.0 + y1 * 0.0) + k7 * 0.0;
+            let finite = all_finite(&zeros);
             let err = if finite {
                 let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * hs;
                 error_norm(&e, &y, &y1, &self.core.tol)

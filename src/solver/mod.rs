@@ -92,9 +92,11 @@ pub fn error_norm<const N: usize>(
     (s / (N.max(1) as f64)).sqrt()
 }
 
-/// True if every component is finite (no NaN, no infinity).
+/// True if every component is finite (no NaN, no infinity). Without a branch per component:
+/// x * 0 is 0 for a finite x and NaN otherwise, and a sum of zeros cannot overflow.
+#[inline]
 pub fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
-    m.iter().all(|x| x.is_finite())
+    m.iter().fold(0.0, |s, x| s + x * 0.0).is_finite()
 }
 
 /// Automatic initial step size, Hairer's HINIT (HNW I, II.4, p. 169; dopri5.f).
