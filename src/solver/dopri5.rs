@@ -15,7 +15,7 @@
 
 use nalgebra::SVector;
 
-use super::step_core::{integrator_core_methods, step_setting_methods, Attempts, StepCore};
+use super::step_core::{integrator_core_methods, max_to, min_to, step_setting_methods, Attempts, StepCore};
 use super::{all_finite, error_norm, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
 
 // Nodes.
@@ -79,6 +79,12 @@ pub struct Dopri5<const N: usize> {
     /// 1e-4^beta, computed when beta is set: a restarted integrator's first accepted step needs
     /// no `powf` for the PI term (same bits as computing it there).
     facold0_pow: f64,
+    /// The controller's constants of dopri5.f, computed when the controller is set (the same
+    /// bits as computing them at every step): expo1 = 0.2 - 0.75 beta, facc1 = 1/fac_min,
+    /// facc2 = 1/fac_max.
+    expo1: f64,
+    facc1: f64,
+    facc2: f64,
 }
 
 impl<const N: usize> Dopri5<N> {
@@ -86,7 +92,7 @@ impl<const N: usize> Dopri5<N> {
 
     /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
     pub fn new(tol: Tolerances<N>) -> Self {
-        Dopri5 {
+        let mut d = Dopri5 {
             core: StepCore::new(tol, 10.0),
             k1: SVector::zeros(),
             k1_valid: false,
@@ -94,8 +100,20 @@ impl<const N: usize> Dopri5<N> {
             facold: 1e-4,
             beta: 0.04,
             facold_initial: true,
-            facold0_pow: 1e-4f64.powf(0.04),
-        }
+            facold0_pow: 0.0,
+            expo1: 0.0,
+            facc1: 0.0,
+            facc2: 0.0,
+        };
+        d.controller_constants();
+        d
+    }
+
+    fn controller_constants(&mut self) {
+        self.facold0_pow = 1e-4f64.powf(self.beta);
+        self.expo1 = 0.2 - self.beta * 0.75;
+        self.facc1 = 1.0 / self.core.fac_min;
+        self.facc2 = 1.0 / self.core.fac_max;
     }
 
     /// Step-size controller settings: safety factor (default 0.9), bounds of h_new/h (default
@@ -105,7 +123,7 @@ impl<const N: usize> Dopri5<N> {
         self.core.fac_min = fac_min;
         self.core.fac_max = fac_max;
         self.beta = beta;
-        self.facold0_pow = 1e-4f64.powf(beta);
+        self.controller_constants();
     }
 }
 
@@ -140,9 +158,7 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
         }
         let k1 = self.k1;
         let mut h = self.core.first_trial_size(sys, &k1, 5.0);
-        let expo1 = 0.2 - self.beta * 0.75;
-        let facc1 = 1.0 / self.core.fac_min;
-        let facc2 = 1.0 / self.core.fac_max;
+        let (expo1, facc1, facc2) = (self.expo1, self.facc1, self.facc2);
         let mut attempts = Attempts::new();
         loop {
             let trial = self.core.trial(h, t_max, &attempts)?;
@@ -181,8 +197,9 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
                 if !self.core.is_fixed() {
                     let fac11 = err.powf(expo1);
                     let pi = if self.facold_initial { self.facold0_pow } else { self.facold.powf(self.beta) };
-                    let fac = (fac11 / pi / self.core.safety).min(facc1).max(facc2);
-                    self.facold = err.max(1e-4);
+                    // min/max with bounds that are not NaN (facc1, facc2 and 1e-4 are positive).
+                    let fac = max_to(min_to(fac11 / pi / self.core.safety, facc1), facc2);
+                    self.facold = max_to(err, 1e-4);
                     self.facold_initial = false;
                     self.core.propose(hs / fac, h, &trial, &attempts);
                 }

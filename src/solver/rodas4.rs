@@ -20,7 +20,7 @@
 
 use nalgebra::{Const, DimMin, SMatrix, SVector};
 
-use super::step_core::{integrator_core_methods, step_setting_methods, Attempts, StepCore};
+use super::step_core::{integrator_core_methods, max_to, min_to, step_setting_methods, Attempts, StepCore};
 use super::{all_finite, error_norm, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
 
 // ROCOE, METH = 1 (Hairer's rodas.f).
@@ -174,6 +174,10 @@ pub struct Rodas4<const N: usize> {
     erracc: f64,
     n_acc: u32,
     predictive: bool,
+    /// 1/fac_min and 1/fac_max, computed when the controller is set (the same bits as at
+    /// every step).
+    fac1: f64,
+    fac2: f64,
 }
 
 impl<const N: usize> Rodas4<N> {
@@ -181,13 +185,16 @@ impl<const N: usize> Rodas4<N> {
 
     /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
     pub fn new(tol: Tolerances<N>) -> Self {
+        let core = StepCore::new(tol, 6.0);
         Rodas4 {
-            core: StepCore::new(tol, 6.0),
             cont: [SVector::zeros(); 2],
             hacc: 0.0,
             erracc: 1e-2,
             n_acc: 0,
             predictive: true,
+            fac1: 1.0 / core.fac_min,
+            fac2: 1.0 / core.fac_max,
+            core,
         }
     }
 
@@ -198,6 +205,8 @@ impl<const N: usize> Rodas4<N> {
         self.core.fac_min = fac_min;
         self.core.fac_max = fac_max;
         self.predictive = predictive;
+        self.fac1 = 1.0 / fac_min;
+        self.fac2 = 1.0 / fac_max;
     }
 }
 
@@ -221,8 +230,7 @@ where
         let y = self.core.y;
         let (f0, jac, ft) = self.core.linearise(sys)?;
         let mut h = self.core.first_trial_size(sys, &f0, 4.0);
-        let fac1 = 1.0 / self.core.fac_min; // 5
-        let fac2 = 1.0 / self.core.fac_max; // 1/6
+        let (fac1, fac2) = (self.fac1, self.fac2); // 5, 1/6
         let mut attempts = Attempts::new();
         let ident = SMatrix::<f64, N, N>::identity();
         loop {
@@ -273,18 +281,19 @@ where
                 continue;
             }
 
-            let mut fac = (err.powf(0.25) / self.core.safety).min(fac1).max(fac2);
+            // min/max with bounds that are not NaN (fac1, fac2, 1e-2 positive; facgus clamped).
+            let mut fac = max_to(min_to(err.powf(0.25) / self.core.safety, fac1), fac2);
             if self.core.is_fixed() || err <= 1.0 {
                 // Accept.
                 if !self.core.is_fixed() {
                     if self.predictive {
                         if self.n_acc >= 1 {
                             let facgus = (self.hacc / hs) * (err * err / self.erracc).powf(0.25) / self.core.safety;
-                            let facgus = facgus.min(fac1).max(fac2);
-                            fac = fac.max(facgus);
+                            let facgus = max_to(min_to(facgus, fac1), fac2);
+                            fac = max_to(fac, facgus);
                         }
                         self.hacc = hs;
-                        self.erracc = err.max(1e-2);
+                        self.erracc = max_to(err, 1e-2);
                     }
                     self.core.propose(hs / fac, h, &trial, &attempts);
                 }

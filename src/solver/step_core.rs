@@ -10,6 +10,29 @@ use nalgebra::{SMatrix, SVector};
 
 use super::{all_finite, initial_step, min_step, OdeSystem, RejectCause, Stats, StepError, Tolerances};
 
+/// `x.min(bound)` for a bound that is not NaN: the bound when x is NaN, as `f64::min`; one
+/// comparison instead of `min`'s NaN handling of both operands. (Equal values are the same
+/// bits here except for a tie of -0 and +0, which never arises in the step-size arithmetic:
+/// its bounds are positive.)
+#[inline(always)]
+pub(crate) fn min_to(x: f64, bound: f64) -> f64 {
+    if x < bound {
+        x
+    } else {
+        bound
+    }
+}
+
+/// `x.max(bound)` for a bound that is not NaN (see [`min_to`]).
+#[inline(always)]
+pub(crate) fn max_to(x: f64, bound: f64) -> f64 {
+    if x > bound {
+        x
+    } else {
+        bound
+    }
+}
+
 /// State and settings common to the integrators. Plain data (`Copy`).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct StepCore<const N: usize> {
@@ -141,7 +164,8 @@ impl<const N: usize> StepCore<N> {
                 initial_step(sys, self.t, &self.y, f0, &self.tol, order, self.max_step)
             }
         };
-        h.min(self.max_step)
+        // h is positive and finite, max_step positive (or infinite).
+        min_to(h, self.max_step)
     }
 
     /// A trial step of size h from t, clipped to land exactly on `t_max` when it would reach it
@@ -186,14 +210,15 @@ impl<const N: usize> StepCore<N> {
         if self.is_fixed() {
             return;
         }
+        // The bounds trial.hs, h (positive, finite) and max_step (positive) are never NaN.
         let mut hn = hnew;
         if attempts.cause != RejectCause::None {
-            hn = hn.min(trial.hs);
+            hn = min_to(hn, trial.hs);
         }
         if trial.clipped && hn >= trial.hs {
-            hn = hn.max(h);
+            hn = max_to(hn, h);
         }
-        self.h = hn.min(self.max_step);
+        self.h = min_to(hn, self.max_step);
     }
 
     /// Move to the accepted end point of `trial`.
