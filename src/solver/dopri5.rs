@@ -68,8 +68,10 @@ pub struct Dopri5<const N: usize> {
     /// f(t, y) (first-same-as-last), valid if `k1_valid`.
     k1: SVector<f64, N>,
     k1_valid: bool,
-    /// Dense output coefficients rcont2..rcont5 of dopri5.f (rcont1 = y_prev).
-    rcont: [SVector<f64, N>; 4],
+    /// The stages k1, k3, k4, k5, k6, k7 of the last accepted step, from which `dense` forms the
+    /// dense output coefficients rcont2..rcont5 of dopri5.f (rcont1 = y_prev) when it is called:
+    /// a step whose dense output nobody reads does not compute them.
+    stages: [SVector<f64, N>; 6],
     /// err of the last accepted step (PI controller memory).
     facold: f64,
     /// PI controller parameter (0 = classical I controller).
@@ -96,7 +98,7 @@ impl<const N: usize> Dopri5<N> {
             core: StepCore::new(tol, 10.0),
             k1: SVector::zeros(),
             k1_valid: false,
-            rcont: [SVector::zeros(); 4],
+            stages: [SVector::zeros(); 6],
             facold: 1e-4,
             beta: 0.04,
             facold_initial: true,
@@ -131,7 +133,7 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
     fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool) {
         self.core.reset(t0, y0, keep_step_hint);
         self.k1_valid = false;
-        // rcont needs no clearing: `dense` reads it only after an accepted step has written it.
+        // The stages need no clearing: `dense` reads them only after an accepted step wrote them.
         self.facold = 1e-4;
         self.facold_initial = true;
     }
@@ -203,14 +205,7 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
                     self.facold_initial = false;
                     self.core.propose(hs / fac, h, &trial, &attempts);
                 }
-                let ydiff = y1 - y;
-                let bspl = k1 * hs - ydiff;
-                self.rcont = [
-                    ydiff,
-                    bspl,
-                    ydiff - k7 * hs - bspl,
-                    (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * hs,
-                ];
+                self.stages = [k1, k3, k4, k5, k6, k7];
                 self.core.accept(&trial, y1);
                 self.k1 = k7;
                 return Ok(());
@@ -229,8 +224,15 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
         }
         let s = (t - self.core.t_prev) / self.core.h_used;
         let s1 = 1.0 - s;
-        let [r2, r3, r4, r5] = &self.rcont;
-        self.core.y_prev + (r2 + (r3 + (r4 + r5 * s1) * s) * s1) * s
+        // rcont2..rcont5 of dopri5.f from the step's stages, y_prev, y and size (the same
+        // operations as at the end of the step).
+        let [k1, k3, k4, k5, k6, k7] = &self.stages;
+        let hs = self.core.h_used;
+        let ydiff = self.core.y - self.core.y_prev;
+        let bspl = k1 * hs - ydiff;
+        let r4 = ydiff - k7 * hs - bspl;
+        let r5 = (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * hs;
+        self.core.y_prev + (ydiff + (bspl + (r4 + r5 * s1) * s) * s1) * s
     }
 
     integrator_core_methods!();

@@ -157,8 +157,9 @@ impl<const N: usize> StepCore<N> {
     pub(crate) fn first_trial_size<S: OdeSystem<N>>(&mut self, sys: &S, f0: &SVector<f64, N>, order: f64) -> f64 {
         let h = match self.fixed_step {
             Some(hf) => hf,
-            // 0 < h < inf: positive and finite (NaN fails both), in two comparisons.
-            None if self.h > 0.0 && self.h < f64::INFINITY => self.h,
+            // Positive (NaN fails) and finite (h * 0 is NaN for h = inf): two comparisons (a test
+            // h < inf would be merged with h > 0 into a classification on the bits).
+            None if self.h > 0.0 && self.h * 0.0 == 0.0 => self.h,
             None => {
                 self.stats.rhs_evals += 1;
                 initial_step(sys, self.t, &self.y, f0, &self.tol, order, self.max_step)
