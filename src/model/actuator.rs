@@ -585,12 +585,14 @@ impl Actuator {
     /// Set the inputs at the current time, with optional slopes (per second) for interpolation.
     /// Re-decides the mode at once if they changed.
     pub fn set_inputs(&mut self, u: Inputs, du: Inputs) -> Result<(), ModelError> {
-        if !(u.is_finite() && du.is_finite()) {
+        // x * 0 is 0 for a finite x and NaN otherwise: one test for the six values.
+        let zeros = (u.p_s * 0.0 + u.p_o * 0.0) + (u.f_ext * 0.0 + du.p_s * 0.0) + (du.p_o * 0.0 + du.f_ext * 0.0);
+        if !zeros.is_finite() {
             return Err(Self::first_non_finite(u, du));
         }
-        let track = InputTrack { t0: self.t, u, du };
-        if track.at(self.t) != self.inputs.at(self.t) || du != self.inputs.du {
-            self.inputs = track;
+        // The new track's value now, u + du * (t - t) = u + du * 0, compares equal to u.
+        if u != self.inputs.at(self.t) || du != self.inputs.du {
+            self.inputs = InputTrack { t0: self.t, u, du };
             self.restart = true;
             self.rhs_changed = true;
             self.zeno_hold = false;
