@@ -114,7 +114,8 @@ impl<const N: usize> StepCore<N> {
     }
 
     pub(crate) fn set_step_hint(&mut self, h: f64) {
-        self.h = if h > 0.0 && h.is_finite() { h } else { 0.0 };
+        // Positive and finite, as in `first_trial_size`.
+        self.h = if h > 0.0 && h * 0.0 == 0.0 { h } else { 0.0 };
     }
 
     /// Restart at (t0, y0); the step-size hint survives only if `keep_step_hint`.
