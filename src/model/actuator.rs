@@ -462,6 +462,35 @@ fn step_mode<I: Integrator<N>, S: OdeSystem<N>, const N: usize>(
     if !due {
         return Ok(Outcome::Reached(t1, st1));
     }
+    Ok(first_event(&*integ, p, d, u, st, t, t1, st1, &g1, zeno_hold))
+}
+
+/// The earliest event in the step from (t, st) to (t1, st1) of `step_mode`, whose indicators at
+/// t1 are g1 and one of which is negative (out of line: the rare path, kept out of the
+/// integration loop).
+#[allow(clippy::too_many_arguments)]
+#[cold]
+#[inline(never)]
+fn first_event<I: Integrator<N>, const N: usize>(
+    integ: &I,
+    p: &Resolved,
+    d: Discrete,
+    u: &InputTrack,
+    st: State,
+    t: f64,
+    t1: f64,
+    st1: State,
+    g1: &[f64; N_INDICATORS],
+    zeno_hold: bool,
+) -> Outcome {
+    let stuck = d.mode == 0;
+    let fix = |mut s: State| {
+        if stuck {
+            s.x = st.x;
+            s.v = 0.0;
+        }
+        s
+    };
     let g0 = indicators(p, &d, &st, &u.at(t));
     let mut first: Option<(f64, usize)> = None;
     for i in 0..N_INDICATORS {
@@ -470,14 +499,13 @@ fn step_mode<I: Integrator<N>, S: OdeSystem<N>, const N: usize>(
         }
         if g1[i] < 0.0 {
             if !integ.dense_is_accurate() {
-                return Ok(Outcome::Redo(t1));
+                return Outcome::Redo(t1);
             }
             let te = if g0[i] <= 0.0 {
                 t
             } else {
-                let integ_ref = &*integ;
                 let g = |tc: f64| {
-                    let s = fix(unpack(&integ_ref.dense(tc), &st));
+                    let s = fix(unpack(&integ.dense(tc), &st));
                     indicators(p, &d, &s, &u.at(tc))[i]
                 };
                 locate(g, t, g0[i], t1, g1[i])
@@ -487,13 +515,13 @@ fn step_mode<I: Integrator<N>, S: OdeSystem<N>, const N: usize>(
             }
         }
     }
-    Ok(match first {
+    match first {
         None => Outcome::Reached(t1, st1),
         Some((te, i)) => {
             let s = if te == t1 { st1 } else { fix(unpack(&integ.dense(te), &st)) };
             Outcome::Event(te, s, EventKind::ALL[i])
         }
-    })
+    }
 }
 
 impl Actuator {
@@ -871,7 +899,10 @@ impl Actuator {
     #[inline]
     fn held_inputs(&self) -> Option<Inputs> {
         let dt = self.t - self.inputs.t0;
-        if self.inputs.is_constant() && dt >= 0.0 && dt.is_sign_positive() {
+        let du = &self.inputs.du;
+        // On the bits: all slopes +-0 (is_constant), and +0 <= dt <= inf (dt >= 0 with sign +).
+        let no_slope = ((du.p_s.to_bits() | du.p_o.to_bits() | du.f_ext.to_bits()) << 1) == 0;
+        if no_slope && dt.to_bits() <= f64::INFINITY.to_bits() {
             Some(self.inputs.at(self.t))
         } else {
             None
