@@ -85,7 +85,10 @@ pub fn error_norm<const N: usize>(
 ) -> f64 {
     let mut s = 0.0;
     for i in 0..N {
-        let sk = tol.atol[i] + tol.rtol * y0[i].abs().max(y1[i].abs());
+        // max(|y0|, |y1|) with one comparison: the callers pass finite states (f64::max's NaN
+        // handling is not needed; equal magnitudes are the same bits).
+        let (a, b) = (y0[i].abs(), y1[i].abs());
+        let sk = tol.atol[i] + tol.rtol * if a > b { a } else { b };
         let r = err[i] / sk;
         s += r * r;
     }
