@@ -652,10 +652,17 @@ impl Actuator {
     /// Discrete decision at the current time for a piston at rest: stuck, or in a sliding mode
     /// decided at this same instant from rest (v is still exactly 0: nothing has been integrated
     /// since), which the current inputs may overturn. A moving piston keeps its mode.
+    #[inline]
     fn settle(&mut self) {
         if self.st.v != 0.0 || self.zeno_hold {
             return;
         }
+        self.settle_from_rest();
+    }
+
+    /// `settle` for a piston at rest (out of line).
+    #[inline(never)]
+    fn settle_from_rest(&mut self) {
         let nd = decide_from_rest(&self.p, self.disc.stop, self.net_force_at_rest());
         if nd != self.disc {
             self.record(EventCause::InputChange, nd);
