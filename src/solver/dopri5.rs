@@ -15,7 +15,7 @@
 
 use nalgebra::SVector;
 
-use super::step_core::{integrator_core_methods, step_setting_methods, Attempts, StepCore};
+use super::step_core::{integrator_core_methods, max_to, min_to, step_setting_methods, Attempts, StepCore};
 use super::{all_finite, error_norm, Integrator, OdeSystem, RejectCause, Stats, StepError, Tolerances};
 
 // Nodes.
@@ -68,8 +68,10 @@ pub struct Dopri5<const N: usize> {
     /// f(t, y) (first-same-as-last), valid if `k1_valid`.
     k1: SVector<f64, N>,
     k1_valid: bool,
-    /// Dense output coefficients rcont2..rcont5 of dopri5.f (rcont1 = y_prev).
-    rcont: [SVector<f64, N>; 4],
+    /// The stages k1, k3, k4, k5, k6, k7 of the last accepted step, from which `dense` forms the
+    /// dense output coefficients rcont2..rcont5 of dopri5.f (rcont1 = y_prev) when it is called:
+    /// a step whose dense output nobody reads does not compute them.
+    stages: [SVector<f64, N>; 6],
     /// err of the last accepted step (PI controller memory).
     facold: f64,
     /// PI controller parameter (0 = classical I controller).
@@ -79,6 +81,12 @@ pub struct Dopri5<const N: usize> {
     /// 1e-4^beta, computed when beta is set: a restarted integrator's first accepted step needs
     /// no `powf` for the PI term (same bits as computing it there).
     facold0_pow: f64,
+    /// The controller's constants of dopri5.f, computed when the controller is set (the same
+    /// bits as computing them at every step): expo1 = 0.2 - 0.75 beta, facc1 = 1/fac_min,
+    /// facc2 = 1/fac_max.
+    expo1: f64,
+    facc1: f64,
+    facc2: f64,
 }
 
 impl<const N: usize> Dopri5<N> {
@@ -86,16 +94,28 @@ impl<const N: usize> Dopri5<N> {
 
     /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
     pub fn new(tol: Tolerances<N>) -> Self {
-        Dopri5 {
+        let mut d = Dopri5 {
             core: StepCore::new(tol, 10.0),
             k1: SVector::zeros(),
             k1_valid: false,
-            rcont: [SVector::zeros(); 4],
+            stages: [SVector::zeros(); 6],
             facold: 1e-4,
             beta: 0.04,
             facold_initial: true,
-            facold0_pow: 1e-4f64.powf(0.04),
-        }
+            facold0_pow: 0.0,
+            expo1: 0.0,
+            facc1: 0.0,
+            facc2: 0.0,
+        };
+        d.controller_constants();
+        d
+    }
+
+    fn controller_constants(&mut self) {
+        self.facold0_pow = 1e-4f64.powf(self.beta);
+        self.expo1 = 0.2 - self.beta * 0.75;
+        self.facc1 = 1.0 / self.core.fac_min;
+        self.facc2 = 1.0 / self.core.fac_max;
     }
 
     /// Step-size controller settings: safety factor (default 0.9), bounds of h_new/h (default
@@ -105,7 +125,7 @@ impl<const N: usize> Dopri5<N> {
         self.core.fac_min = fac_min;
         self.core.fac_max = fac_max;
         self.beta = beta;
-        self.facold0_pow = 1e-4f64.powf(beta);
+        self.controller_constants();
     }
 }
 
@@ -113,7 +133,7 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
     fn reset(&mut self, t0: f64, y0: &SVector<f64, N>, keep_step_hint: bool) {
         self.core.reset(t0, y0, keep_step_hint);
         self.k1_valid = false;
-        // rcont needs no clearing: `dense` reads it only after an accepted step has written it.
+        // The stages need no clearing: `dense` reads them only after an accepted step wrote them.
         self.facold = 1e-4;
         self.facold_initial = true;
     }
@@ -140,9 +160,7 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
         }
         let k1 = self.k1;
         let mut h = self.core.first_trial_size(sys, &k1, 5.0);
-        let expo1 = 0.2 - self.beta * 0.75;
-        let facc1 = 1.0 / self.core.fac_min;
-        let facc2 = 1.0 / self.core.fac_max;
+        let (expo1, facc1, facc2) = (self.expo1, self.facc1, self.facc2);
         let mut attempts = Attempts::new();
         loop {
             let trial = self.core.trial(h, t_max, &attempts)?;
@@ -158,13 +176,10 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
             let k7 = sys.rhs(t_new, &y1);
             self.core.stats.rhs_evals += 6;
 
-            let finite = all_finite(&k2)
-                && all_finite(&k3)
-                && all_finite(&k4)
-                && all_finite(&k5)
-                && all_finite(&k6)
-                && all_finite(&y1)
-                && all_finite(&k7);
+            // x * 0 is 0 for a finite x and NaN otherwise, and a sum of zeros cannot overflow: one
+            // test of the sum says whether all of them are finite.
+            let zeros = (k2 * 0.0 + k3 * 0.0) + (k4 * 0.0 + k5 * 0.0) + (k6 * 0.0 + y1 * 0.0) + k7 * 0.0;
+            let finite = all_finite(&zeros);
             let err = if finite {
                 let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * hs;
                 error_norm(&e, &y, &y1, &self.core.tol)
@@ -184,19 +199,13 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
                 if !self.core.is_fixed() {
                     let fac11 = err.powf(expo1);
                     let pi = if self.facold_initial { self.facold0_pow } else { self.facold.powf(self.beta) };
-                    let fac = (fac11 / pi / self.core.safety).min(facc1).max(facc2);
-                    self.facold = err.max(1e-4);
+                    // min/max with bounds that are not NaN (facc1, facc2 and 1e-4 are positive).
+                    let fac = max_to(min_to(fac11 / pi / self.core.safety, facc1), facc2);
+                    self.facold = max_to(err, 1e-4);
                     self.facold_initial = false;
                     self.core.propose(hs / fac, h, &trial, &attempts);
                 }
-                let ydiff = y1 - y;
-                let bspl = k1 * hs - ydiff;
-                self.rcont = [
-                    ydiff,
-                    bspl,
-                    ydiff - k7 * hs - bspl,
-                    (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * hs,
-                ];
+                self.stages = [k1, k3, k4, k5, k6, k7];
                 self.core.accept(&trial, y1);
                 self.k1 = k7;
                 return Ok(());
@@ -215,8 +224,15 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
         }
         let s = (t - self.core.t_prev) / self.core.h_used;
         let s1 = 1.0 - s;
-        let [r2, r3, r4, r5] = &self.rcont;
-        self.core.y_prev + (r2 + (r3 + (r4 + r5 * s1) * s) * s1) * s
+        // rcont2..rcont5 of dopri5.f from the step's stages, y_prev, y and size (the same
+        // operations as at the end of the step).
+        let [k1, k3, k4, k5, k6, k7] = &self.stages;
+        let hs = self.core.h_used;
+        let ydiff = self.core.y - self.core.y_prev;
+        let bspl = k1 * hs - ydiff;
+        let r4 = ydiff - k7 * hs - bspl;
+        let r5 = (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * hs;
+        self.core.y_prev + (ydiff + (bspl + (r4 + r5 * s1) * s) * s1) * s
     }
 
     integrator_core_methods!();
