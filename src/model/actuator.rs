@@ -1,5 +1,5 @@
 //! The hybrid actuator: continuous physics ([`super::physics`]) plus the stick-slip automaton of
-//! MODEL.md section 2, integrated between communication points with located state events.
+//! docs/MODEL.md section 2, integrated between communication points with located state events.
 //!
 //! Conventions:
 //! * Inputs are affine in time over a call (`InputTrack`): held constant unless slopes are given.
@@ -142,7 +142,7 @@ impl EventLog {
 /// Cumulative work counters.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Counters {
-    /// Accepted integrator steps (both integrators).
+    /// Accepted integrator steps (all three integrators).
     pub steps: u64,
     /// Rejected trial steps.
     pub rejected: u64,
@@ -1203,7 +1203,7 @@ impl Actuator {
             state: self.st,
             discrete: self.disc,
             inputs: self.inputs,
-            // Compressible: both integrators hold the proposal of the one that stepped last.
+            // Compressible: EXPRB32 and RODAS both hold the proposal of the one that stepped last.
             hint: if self.p.compressible { self.exprb.step_hint() } else { self.dopri.step_hint() },
             hint_after_change: self.first_hint,
             zeno_streak: self.zeno_streak,

@@ -1,4 +1,4 @@
-//! Linear analysis of MODEL.md section 4 (paper eq. 5-7 and 16-25, rederived).
+//! Linear analysis of docs/MODEL.md section 4 (paper eq. 5-7 and 16-25, rederived).
 
 use super::params::{FrictionModel, Resolved};
 
@@ -49,7 +49,7 @@ pub fn linear(p: &Resolved) -> Linear {
 
 /// A warning for parameters whose motion grows without bound: the linearized friction law (3)
 /// keeps its velocity coefficient delta - xi*F0 at every speed, so with D < 0 the sliding
-/// dynamics have negative damping (MODEL.md section 4) and the velocity grows about as
+/// dynamics have negative damping (docs/MODEL.md section 4) and the velocity grows about as
 /// exp(-D/M t) until the integration fails on overflow. The other laws with a lag term only
 /// soften near v = 0 (stick-slip, not divergence). `None` when there is nothing to say.
 pub fn divergence_warning(p: &Resolved) -> Option<String> {

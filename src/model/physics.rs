@@ -1,4 +1,4 @@
-//! The continuous physics of MODEL.md sections 1-3 for one fixed discrete mode: friction laws,
+//! The continuous physics of docs/MODEL.md sections 1-3 for one fixed discrete mode: friction laws,
 //! hydraulics, the equation of motion, outputs, event indicators and the analytic Jacobian.
 //! Pure functions of (parameters, discrete state, continuous state, inputs); no integration here.
 
@@ -133,7 +133,7 @@ impl InputTrack {
     }
 }
 
-/// Discrete state of the stick-slip automaton (MODEL.md section 2).
+/// Discrete state of the stick-slip automaton (docs/MODEL.md section 2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Discrete {
     /// +1 sliding forward, 0 stuck (or held at an end stop), -1 sliding backward.
@@ -167,7 +167,7 @@ impl<T: Scalar> Friction<T> {
     }
 }
 
-/// Everything the FMU reports (MODEL.md variable meanings).
+/// Everything the FMU reports (docs/MODEL.md variable meanings).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Outputs<T = f64> {
     pub x: T,
@@ -255,13 +255,13 @@ pub fn sliding_friction_dv_law(law: FrictionModel, p: &Resolved, s: f64, v: f64,
     f.f_e.d + f.f_s.d
 }
 
-/// Incompressible pressure differential across the piston (MODEL.md section 3).
+/// Incompressible pressure differential across the piston (docs/MODEL.md section 3).
 #[inline(always)]
 pub fn dp_incompressible<T: Scalar>(p: &Resolved, v: T, u: &Inputs<T>) -> T {
     (u.p_s - u.p_o - T::c((p.r1 + p.r2) * p.a_p) * v) / T::c(p.alpha)
 }
 
-/// Net force on the piston except contact/viscous friction, at v = 0 (MODEL.md section 2).
+/// Net force on the piston except contact/viscous friction, at v = 0 (docs/MODEL.md section 2).
 #[inline(always)]
 pub fn f_net<T: Scalar>(p: &Resolved, x: T, dp: T, u: &Inputs<T>) -> T {
     T::c(p.mu_eff) * dp - T::c(p.k_o) * x + u.f_ext

@@ -75,7 +75,7 @@ impl core::fmt::Display for StepError {
     }
 }
 
-/// Weighted RMS error norm used by both integrators (Hairer's dopri5.f / rodas.f):
+/// Weighted RMS error norm used by the integrators (Hairer's dopri5.f / rodas.f):
 /// sqrt(1/N * sum_i (err_i / (atol_i + rtol * max(|y0_i|, |y1_i|)))^2).
 pub fn error_norm<const N: usize>(
     err: &SVector<f64, N>,
@@ -171,7 +171,7 @@ pub fn min_step(t: f64) -> f64 {
     1e-14 * t.abs().max(1.0)
 }
 
-/// The common interface of both integrators. A typical driver:
+/// The common interface of the three integrators (DOPRI5, EXPRB32, RODAS). A typical driver:
 ///
 /// ```text
 /// integ.reset(t0, &y0);
