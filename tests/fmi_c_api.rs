@@ -528,8 +528,13 @@ const BAD_PARAMETERS: [(&[&str], &str, Set); 31] = [
     (&["use_geometry"], "mu_oil", Set::Real(0.0)),
 ];
 
+/// The parameters with declared bounds (min/max in modelDescription.xml): a value outside them
+/// is refused by fmi2SetReal itself; the other rules (between parameters, or on the values the
+/// geometry route replaces) are checked at fmi2ExitInitializationMode.
+const DECLARED_BOUNDS: [&str; 9] = ["M", "F0", "xi", "R1", "R2", "K_o", "c", "rtol", "atol"];
+
 #[test]
-fn every_bad_parameter_is_reported_at_exit_initialization() {
+fn every_bad_parameter_is_reported_by_set_or_at_exit_initialization() {
     for (switches, name, value) in BAD_PARAMETERS {
         let f = Fmu::cs();
         assert_eq!(f.setup(0.0, None), OK);
@@ -542,11 +547,33 @@ fn every_bad_parameter_is_reported_at_exit_initialization() {
             Set::Real(x) => f.set_real(&[r], &[x]),
             Set::Int(i) => f.set_int(r, i),
         };
-        assert_eq!(s, OK, "{name} = {value:?} is accepted until fmi2ExitInitializationMode: {}", f.last_error());
-        f.fails_with(f.exit(), ERROR, "is invalid");
-        let prefix = format!("fmi2ExitInitializationMode: parameter {name} = ");
+        let at_set = switches.is_empty() && DECLARED_BOUNDS.contains(&name);
+        let func = if at_set {
+            f.fails_with(s, ERROR, "is invalid");
+            "fmi2SetReal"
+        } else {
+            assert_eq!(s, OK, "{name} = {value:?} is accepted until fmi2ExitInitializationMode: {}", f.last_error());
+            f.fails_with(f.exit(), ERROR, "is invalid");
+            "fmi2ExitInitializationMode"
+        };
+        let prefix = format!("{func}: parameter {name} = ");
         assert!(f.last_error().starts_with(&prefix), "{switches:?} {name} = {value:?}: {}", f.last_error());
     }
+}
+
+#[test]
+fn a_value_outside_its_declared_bounds_gets_the_message_of_initialization() {
+    // The same text as the check at fmi2ExitInitializationMode gave before fmi2SetReal checked.
+    for (name, value, rule) in [("M", -5.0, "must be > 0"), ("rtol", 2.0, "must satisfy 0 < rtol < 1")] {
+        let f = Fmu::cs();
+        assert_eq!(f.setup(0.0, None), OK);
+        f.fails_with(f.set_real(&[vr_of(name)], &[value]), ERROR, "is invalid");
+        assert_eq!(f.last_error(), format!("fmi2SetReal: parameter {name} = {value} is invalid: {rule}"));
+    }
+    // A tunable parameter between steps: refused, the old value kept.
+    let f = Fmu::cs();
+    f.init(0.0, None, &[]);
+    f.fails_with(f.set_real(&[vr::F0], &[-1.0]), ERROR, "parameter F0 = -1 is invalid: must be >= 0");
 }
 
 #[test]

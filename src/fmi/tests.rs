@@ -376,18 +376,22 @@ fn set_rules() {
     }
     unsafe { fmi2Reset(f.c) };
 
-    // invalid parameter values are reported at fmi2ExitInitializationMode, naming the parameter
-    assert_eq!(f.set_real(&[vr::M], &[-1.0]), OK);
+    // a value outside the declared bounds is refused by fmi2SetReal itself ...
+    assert_eq!(f.set_real(&[vr::M], &[-1.0]), ERROR);
+    assert!(f.last_error().contains("fmi2SetReal: parameter M = -1 is invalid: must be > 0"), "{}", f.last_error());
+    unsafe { fmi2Reset(f.c) };
+    // ... the model's other rules are reported at fmi2ExitInitializationMode, naming the parameter
+    assert_eq!(f.set_real(&[vr::A_P], &[-1.0]), OK);
     unsafe {
         fmi2SetupExperiment(f.c, 0, 0.0, 0.0, 0, 0.0);
         fmi2EnterInitializationMode(f.c);
         assert_eq!(f.get_real(&[vr::TAU1]).0, ERROR, "the linear figures need valid parameters");
         fmi2Reset(f.c);
-        f.set_real(&[vr::M], &[-1.0]);
+        f.set_real(&[vr::A_P], &[-1.0]);
         fmi2EnterInitializationMode(f.c);
         assert_eq!(fmi2ExitInitializationMode(f.c), ERROR);
     }
-    assert!(f.last_error().contains("parameter M = -1 is invalid: must be > 0"), "{}", f.last_error());
+    assert!(f.last_error().contains("parameter A_p = -1 is invalid: must be > 0"), "{}", f.last_error());
 
     // after initialization: fixed parameters refused, tunable ones re-validated
     let f = Fmu::new();

@@ -5,7 +5,7 @@
 //! nothing; and fmi2GetDirectionalDerivative.
 
 use crate::model::actuator::ME_STATES;
-use crate::model::params::Geometry;
+use crate::model::params::{within, Geometry, ParamError, Rule};
 use crate::model::{self, geometry, Inputs, Linear, Outputs, Params};
 use crate::variables::{self as vars, Causality, Var, VarType, Variability};
 
@@ -292,6 +292,15 @@ impl Instance {
                     if x != x.trunc() || x.abs() > i32::MAX as f64 {
                         return Err(FmiError::NotAnInteger { name: v.name, value: x });
                     }
+                }
+                // The declared min/max: refused here, with the message of the check at
+                // fmi2ExitInitializationMode (the rules between parameters wait for it).
+                if !within(v.bounds(), x) {
+                    return Err(FmiError::Param(ParamError {
+                        name: v.name,
+                        value: x,
+                        rule: Rule::Declared(v.bounds()),
+                    }));
                 }
                 Ok(())
             }
