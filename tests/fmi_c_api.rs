@@ -758,3 +758,14 @@ fn me_directional_derivatives_at_the_end_stop_and_stuck_compressible() {
         assert_eq!(d[..2], [0.0, 0.0], "{label}");
     }
 }
+
+#[test]
+fn times_and_values_print_compactly() {
+    let f = Fmu::cs();
+    f.init(0.0, None, &[]);
+    f.fails_with(f.step(9.6658151187111e19, 1e-3), ERROR, "currentCommunicationPoint = 9.6658151187111e19 does not");
+    assert!(f.last_error().len() < 160, "{}", f.last_error());
+    let g = Fmu::cs();
+    assert_eq!(g.setup(0.0, None), OK);
+    g.fails_with(g.set_real(&[vr::M], &[-1e300]), ERROR, "parameter M = -1e300 is invalid: must be > 0");
+}

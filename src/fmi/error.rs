@@ -4,7 +4,7 @@
 
 use core::fmt;
 
-use crate::model::{ModelError, ParamError};
+use crate::model::{ModelError, Num, ParamError};
 use crate::model_description::LOG_CATEGORIES;
 
 use super::state::{Interface, Phase};
@@ -103,8 +103,8 @@ impl fmt::Display for FmiError {
                 write!(f, "variable {name} is of type {actual}, not {expected}")
             }
             FmiError::NotSettable { name, reason } => write!(f, "variable {name} cannot be set: {reason}"),
-            FmiError::NonFinite { what, value } => write!(f, "{what} = {value} is not a finite number"),
-            FmiError::NotAnInteger { name, value } => write!(f, "{name} = {} is not an integer", value),
+            FmiError::NonFinite { what, value } => write!(f, "{what} = {} is not a finite number", Num(*value)),
+            FmiError::NotAnInteger { name, value } => write!(f, "{name} = {} is not an integer", Num(*value)),
             FmiError::WrongCausality { name, vr, needed } => write!(f, "{name} (vr {vr}) is not {needed}"),
             FmiError::UnsupportedOrder { name, order, max } => {
                 write!(f, "order {order} of {name} is not supported (only order {max})")
@@ -113,18 +113,28 @@ impl fmt::Display for FmiError {
                 let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
                 write!(f, "unknown log category \"{category}\" (known: {})", known.join(", "))
             }
-            FmiError::BadTolerance { value } => write!(f, "tolerance = {} must be finite and > 0", value),
+            FmiError::BadTolerance { value } => write!(f, "tolerance = {} must be finite and > 0", Num(*value)),
             FmiError::StopBeforeStart { start, stop } => {
-                write!(f, "stopTime = {} is before startTime = {}", stop, start)
+                write!(f, "stopTime = {} is before startTime = {}", Num(*stop), Num(*start))
             }
             FmiError::BadStepSize { value } => {
-                write!(f, "communicationStepSize = {} must be finite and > 0", value)
+                write!(f, "communicationStepSize = {} must be finite and > 0", Num(*value))
             }
             FmiError::TimeMismatch { given, expected } => {
-                write!(f, "currentCommunicationPoint = {} does not match the FMU's time {}", given, expected)
+                write!(
+                    f,
+                    "currentCommunicationPoint = {} does not match the FMU's time {}",
+                    Num(*given),
+                    Num(*expected)
+                )
             }
             FmiError::PastStopTime { target, stop } => {
-                write!(f, "step to {} goes past the stopTime {} declared in fmi2SetupExperiment", target, stop)
+                write!(
+                    f,
+                    "step to {} goes past the stopTime {} declared in fmi2SetupExperiment",
+                    Num(*target),
+                    Num(*stop)
+                )
             }
             FmiError::NotInitialized { what } => write!(f, "no {what}: the FMU was not initialized"),
             FmiError::NotAnFmuState => f.write_str("FMUstate is not a live state of this FMU"),
@@ -139,7 +149,11 @@ impl fmt::Display for FmiError {
             FmiError::Param(e) => e.fmt(f),
             FmiError::Model(e) => e.fmt(f),
             FmiError::StepFailed { error, reached } => {
-                write!(f, "step not completed: {error}; the FMU stopped at t = {} s (fmi2LastSuccessfulTime)", reached)
+                write!(
+                    f,
+                    "step not completed: {error}; the FMU stopped at t = {} s (fmi2LastSuccessfulTime)",
+                    Num(*reached)
+                )
             }
             FmiError::Unsupported(s) => f.write_str(s),
             FmiError::BadState(s) => write!(f, "invalid serialized FMU state: {s}"),

@@ -8,7 +8,7 @@
 
 use fmi_sys::fmi2 as sys;
 
-use crate::model::{Actuator, Inputs, Params};
+use crate::model::{Actuator, Inputs, Num, Params};
 use crate::model_description::LOG_CATEGORIES;
 
 use super::error::{FmiError, FmiResult};
@@ -165,11 +165,11 @@ impl Instance {
                     LogCat::Events,
                     &format!(
                         "t = {} s: {}: mode {} -> {}{stop}, x = {} m",
-                        t0 + e.t,
+                        Num(t0 + e.t),
                         e.cause.describe(),
                         e.mode_before,
                         e.mode_after,
-                        e.x
+                        Num(e.x)
                     ),
                 );
             }
@@ -204,12 +204,13 @@ impl Instance {
         let low: Vec<String> = [("p1", o.p1), ("p2", o.p2)]
             .iter()
             .filter(|(_, p)| *p < VACUUM_GAUGE)
-            .map(|(n, p)| format!("{n} = {p} Pa"))
+            .map(|(n, p)| format!("{n} = {} Pa", Num(*p)))
             .collect();
         let t = self.s.start_time + m.time();
         self.warn(&format!(
-            "at t = {t} s chamber pressure {} is below absolute vacuum ({VACUUM_GAUGE} Pa gauge); \
+            "at t = {} s chamber pressure {} is below absolute vacuum ({VACUUM_GAUGE} Pa gauge); \
              cavitation is not modelled",
+            Num(t),
             low.join(" and ")
         ))
     }
@@ -242,7 +243,7 @@ impl Instance {
             self.say(
                 sys::fmi2Status_fmi2OK,
                 LogCat::All,
-                &format!("tolerance {t} noted; the integrator uses the parameters rtol and atol"),
+                &format!("tolerance {} noted; the integrator uses the parameters rtol and atol", Num(t)),
             );
         }
         if let Some(s) = stop {

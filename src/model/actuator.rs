@@ -23,6 +23,7 @@ use super::physics::{
     decide_from_rest, dp_of, evaluate, evaluate_with, f_net, indicators, jacobian, jacobian_with, Discrete, EventKind,
     InputTrack, Inputs, Outputs, State, N_INDICATORS,
 };
+use super::Num;
 use crate::solver::{Dopri5, Exprb32, Integrator, OdeSystem, Rodas4, StepError, Tolerances};
 
 /// Events closer together than this [s] count as one burst for the Zeno guard.
@@ -183,14 +184,19 @@ impl core::fmt::Display for ModelError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             ModelError::Param(e) => e.fmt(f),
-            ModelError::NonFiniteInput { name, value } => write!(f, "input {name} = {value} is not finite"),
+            ModelError::NonFiniteInput { name, value } => write!(f, "input {name} = {} is not finite", Num(*value)),
             ModelError::BadTime { now, target } => {
-                write!(f, "cannot advance from t = {now} s to t = {target} s (target must be finite and >= now)")
+                write!(
+                    f,
+                    "cannot advance from t = {} s to t = {} s (target must be finite and >= now)",
+                    Num(*now),
+                    Num(*target)
+                )
             }
             ModelError::StepLimit { t, steps } => {
-                write!(f, "step limit of {steps} integrator steps per call reached at t = {t} s")
+                write!(f, "step limit of {steps} integrator steps per call reached at t = {} s", Num(*t))
             }
-            ModelError::Solver { t, error } => write!(f, "integrator failed at t = {t} s: {error}"),
+            ModelError::Solver { t, error } => write!(f, "integrator failed at t = {} s: {error}", Num(*t)),
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Linear analysis of docs/MODEL.md section 4 (paper eq. 5-7 and 16-25, rederived).
 
 use super::params::{FrictionModel, Resolved};
+use super::Num;
 
 /// The linear figures. Where a figure is undefined it is 0 (see each field).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -61,13 +62,13 @@ pub fn divergence_warning(p: &Resolved) -> Option<String> {
         return None;
     }
     Some(format!(
-        "friction_model 3 (linearized) with negative linear damping D = c + c_h + delta - xi*F0 = {:e} N s/m \
+        "friction_model 3 (linearized) with negative linear damping D = c + c_h + delta - xi*F0 = {} N s/m \
          (xi = {} s/m is above xi_cr = {} s/m): once the piston slides, its velocity grows without bound, \
-         about as exp({:e} * t/s), and the simulation fails when it overflows",
-        l.d,
-        p.xi,
-        l.xi_cr,
-        -l.d / p.m
+         about as exp({} * t/s), and the simulation fails when it overflows",
+        Num(l.d),
+        Num(p.xi),
+        Num(l.xi_cr),
+        Num(-l.d / p.m)
     ))
 }
 

@@ -9,6 +9,8 @@ use core::fmt;
 
 use hydraulic_actuator_meta::variables::{vr, Bounds, VarType, PARAMETERS};
 
+use super::Num;
+
 /// The selectable friction laws of docs/MODEL.md section 1 (Table 1 of the paper).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FrictionModel {
@@ -199,9 +201,9 @@ impl ParamError {
             Rule::Declared(b) => {
                 let (lt, ge) = if b.exclusive { ("<", ">") } else { ("<=", ">=") };
                 match (b.min, b.max) {
-                    (Some(lo), Some(hi)) => format!("must satisfy {lo} {lt} {} {lt} {hi}", self.name),
-                    (Some(lo), None) => format!("must be {ge} {lo}"),
-                    (None, Some(hi)) => format!("must be {lt} {hi}"),
+                    (Some(lo), Some(hi)) => format!("must satisfy {} {lt} {} {lt} {}", Num(lo), self.name, Num(hi)),
+                    (Some(lo), None) => format!("must be {ge} {}", Num(lo)),
+                    (None, Some(hi)) => format!("must be {lt} {}", Num(hi)),
                     (None, None) => "must be finite".to_string(),
                 }
             }
@@ -211,7 +213,7 @@ impl ParamError {
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "parameter {} = {} is invalid: {}", self.name, self.value, self.rule_text())
+        write!(f, "parameter {} = {} is invalid: {}", self.name, Num(self.value), self.rule_text())
     }
 }
 
