@@ -109,14 +109,9 @@ fn plus_identity<const N: usize>(mut m: SMatrix<f64, N, N>, c: f64) -> SMatrix<f
     m
 }
 
-/// phi_0 .. phi_3 of the square matrix `a` (phi_0 = exp).
-///
-/// The matrix is first balanced by a diagonal similarity D^-1 a D with powers of two
-/// (Parlett-Reinsch), which is exact in floating point and shrinks the norm of a badly scaled
-/// Jacobian (positions, velocities and pressures differ by 1e6 in magnitude) and with it the
-/// number of squarings; phi_k(a) = D phi_k(D^-1 a D) D^-1.
-pub fn phi_functions<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N, N>; 4] {
-    let id = SMatrix::<f64, N, N>::identity();
+/// The balanced matrix D^-1 a D (powers of two, Parlett-Reinsch) scaled by 2^-s to a 1-norm of at
+/// most 1, with the diagonal of D and s.
+fn balance_and_scale<const N: usize>(a: &SMatrix<f64, N, N>) -> (SMatrix<f64, N, N>, [f64; N], i32) {
     let mut m = *a;
     let mut d = [1.0f64; N];
     for _sweep in 0..20 {
@@ -164,7 +159,24 @@ pub fn phi_functions<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N,
     if norm > 1.0 {
         s = norm.log2().ceil() as i32;
     }
-    let b = m * 0.5f64.powi(s);
+    (m * 0.5f64.powi(s), d, s)
+}
+
+/// phi_k(a) from phi_k of the balanced matrix: D phi_k D^-1, entry (i, j) times d_i / d_j (exact).
+fn unbalance<const N: usize>(p: [SMatrix<f64, N, N>; 4], d: &[f64; N]) -> [SMatrix<f64, N, N>; 4] {
+    let ratio = SMatrix::<f64, N, N>::from_fn(|i, j| d[i] / d[j]);
+    p.map(|q| q.component_mul(&ratio))
+}
+
+/// phi_0 .. phi_3 of the square matrix `a` (phi_0 = exp).
+///
+/// The matrix is first balanced by a diagonal similarity D^-1 a D with powers of two
+/// (Parlett-Reinsch), which is exact in floating point and shrinks the norm of a badly scaled
+/// Jacobian (positions, velocities and pressures differ by 1e6 in magnitude) and with it the
+/// number of squarings; phi_k(a) = D phi_k(D^-1 a D) D^-1.
+pub fn phi_functions<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N, N>; 4] {
+    let id = SMatrix::<f64, N, N>::identity();
+    let (b, d, s) = balance_and_scale(a);
     // phi_3(b) = sum_j b^j / (j+3)!, Horner; ||b|| <= 1: the terms left out sum to < 1/16! = 5e-14
     // (relative to phi_3 ~ 1/6: 3e-13), far below any integration tolerance.
     const T: usize = 13;
@@ -183,9 +195,7 @@ pub fn phi_functions<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N,
         let n0 = mm(&p0, &p0);
         (p0, p1, p2, p3) = (n0, n1, n2, n3);
     }
-    // Undo the balancing: phi(a) = D phi(m) D^-1, i.e. entry (i, j) times d_i / d_j (exact).
-    let ratio = SMatrix::<f64, N, N>::from_fn(|i, j| d[i] / d[j]);
-    [p0.component_mul(&ratio), p1.component_mul(&ratio), p2.component_mul(&ratio), p3.component_mul(&ratio)]
+    unbalance([p0, p1, p2, p3], &d)
 }
 
 /// The EXPRB32 integrator (see the module documentation).
@@ -322,54 +332,7 @@ mod tests {
     }
     fn phi_reference<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N, N>; 4] {
         let id = SMatrix::<f64, N, N>::identity();
-        let mut m = *a;
-        let mut d = [1.0f64; N];
-        for _sweep in 0..20 {
-            let mut done = true;
-            for i in 0..N {
-                let (mut c, mut r) = (0.0, 0.0);
-                for j in 0..N {
-                    if j != i {
-                        c += m[(j, i)].abs();
-                        r += m[(i, j)].abs();
-                    }
-                }
-                if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
-                    continue;
-                }
-                let total = c + r;
-                let mut f = 1.0;
-                while c < 0.5 * r {
-                    c *= 2.0;
-                    r *= 0.5;
-                    f *= 2.0;
-                }
-                while c >= 2.0 * r {
-                    c *= 0.5;
-                    r *= 2.0;
-                    f *= 0.5;
-                }
-                if c + r < 0.95 * total {
-                    done = false;
-                    d[i] *= f;
-                    let inv = 1.0 / f; // exact: f is a power of two
-                    for j in 0..N {
-                        m[(j, i)] *= f;
-                        m[(i, j)] *= inv;
-                    }
-                }
-            }
-            if done {
-                break;
-            }
-        }
-        // 1-norm (largest column sum) of the balanced matrix.
-        let norm = (0..N).map(|j| (0..N).map(|i| m[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max);
-        let mut s = 0;
-        if norm > 1.0 {
-            s = norm.log2().ceil() as i32;
-        }
-        let b = m * 0.5f64.powi(s);
+        let (b, d, s) = balance_and_scale(a);
         // phi_3(b) = sum_j b^j / (j+3)!, Horner; ||b|| <= 1: the terms left out sum to < 1/16! = 5e-14
         // (relative to phi_3 ~ 1/6: 3e-13), far below any integration tolerance.
         const T: usize = 13;
@@ -392,20 +355,13 @@ mod tests {
             let n0 = mm_ref(&p0, &p0);
             (p0, p1, p2, p3) = (n0, n1, n2, n3);
         }
-        // Undo the balancing: phi(a) = D phi(m) D^-1, i.e. entry (i, j) times d_i / d_j (exact).
-        let ratio = SMatrix::<f64, N, N>::from_fn(|i, j| d[i] / d[j]);
-        [p0.component_mul(&ratio), p1.component_mul(&ratio), p2.component_mul(&ratio), p3.component_mul(&ratio)]
+        unbalance([p0, p1, p2, p3], &d)
     }
 
     #[test]
     fn phi_functions_are_bit_identical_to_the_plain_version() {
-        let mut seed = 0x9e3779b97f4a7c15u64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rng = crate::solver::test_systems::Uniform::new(0x9e3779b97f4a7c15u64);
+        let mut rnd = || rng.next();
         for case in 0..300 {
             // Scaled like h J of the compressible actuator (rows x, v, p1, p2).
             let scale = [1e-3, 1.0, 1e6, 1e6];

@@ -336,13 +336,8 @@ mod tests {
     /// badly scaled, pivoting and singular matrices.
     #[test]
     fn small_lu_is_nalgebras_lu_bit_for_bit() {
-        let mut seed = 0x2545f4914f6cdd1du64;
-        let mut rnd = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rng = crate::solver::test_systems::Uniform::new(0x2545f4914f6cdd1du64);
+        let mut rnd = || rng.next();
         for case in 0..2000 {
             let mut m = SMatrix::<f64, 4, 4>::from_fn(|i, j| {
                 let scale = [1.0, 1e-3, 1e9, 1e12][(i + 2 * j + case) % 4];

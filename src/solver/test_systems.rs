@@ -68,3 +68,19 @@ impl OdeSystem<2> for NanRhs {
 pub(crate) fn tol<const N: usize>(rtol: f64, atol: f64) -> Tolerances<N> {
     Tolerances { rtol, atol: SVector::repeat(atol) }
 }
+
+/// Uniform numbers in [-1, 1) from a xorshift64 generator: deterministic test matrices.
+pub(crate) struct Uniform(u64);
+
+impl Uniform {
+    pub(crate) fn new(seed: u64) -> Self {
+        Uniform(seed)
+    }
+
+    pub(crate) fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
