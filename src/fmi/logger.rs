@@ -39,11 +39,6 @@ impl Logger {
         Logger { callback, env, name, enabled: [on; N_CATEGORIES], initial: [on; N_CATEGORIES] }
     }
 
-    /// The instance name.
-    pub fn name(&self) -> &str {
-        self.name.to_str().unwrap_or("?")
-    }
-
     /// Whether the category is switched on.
     pub fn is_on(&self, cat: LogCat) -> bool {
         self.enabled[cat as usize]
@@ -52,15 +47,7 @@ impl Logger {
     /// Send a message when its category is enabled. The message is always the argument of a
     /// constant "%s" format.
     pub fn log(&self, status: sys::fmi2Status, cat: LogCat, msg: &str) {
-        if !self.is_on(cat) {
-            return;
-        }
-        self.emit(status, cat, msg);
-    }
-
-    /// Send regardless of the switches (used only where no instance exists yet).
-    pub fn emit(&self, status: sys::fmi2Status, cat: LogCat, msg: &str) {
-        let Some(cb) = self.callback else { return };
+        let Some(cb) = self.callback.filter(|_| self.is_on(cat)) else { return };
         let category = CString::new(LOG_CATEGORIES[cat as usize].0).expect("no NUL");
         let message = CString::new(msg.replace('\0', " ")).expect("NULs replaced");
         const FMT: &[u8] = b"%s\0";

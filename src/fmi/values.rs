@@ -40,6 +40,16 @@ macro_rules! calculated_source {
     };
 }
 
+/// Whether a calculated parameter's source is the linear analysis.
+macro_rules! from_linear {
+    (linear) => {
+        true
+    };
+    (geometry) => {
+        false
+    };
+}
+
 /// The source of a local variable, by the name its declaration gives.
 macro_rules! local_source {
     (states, $states:expr, $derivatives:expr) => {
@@ -94,7 +104,7 @@ macro_rules! define_access {
         /// Whether a calculated parameter comes from the linear analysis (which needs valid parameters).
         fn from_linear_analysis(r: u32) -> bool {
             match r {
-                $( vars::vr::$C => stringify!($csrc) == "linear", )*
+                $( vars::vr::$C => from_linear!($csrc), )*
                 _ => false,
             }
         }
@@ -242,13 +252,6 @@ impl Instance {
         x.ok_or(FmiError::UnknownVr { vr: v.vr })
     }
 
-    /// Values of `vrs` (type family checked) as f64; all or nothing.
-    pub fn get_values(&self, vrs: &[u32], fam: Family) -> FmiResult<Vec<f64>> {
-        let mut out = vec![0.0; vrs.len()];
-        self.get_into(vrs, fam, |i, x| out[i] = x)?;
-        Ok(out)
-    }
-
     /// Values of `vrs` passed to `put(position, value)`, without allocating. Every VR is checked
     /// before the first value is passed on (all or nothing).
     pub fn get_into(&self, vrs: &[u32], fam: Family, mut put: impl FnMut(usize, f64)) -> FmiResult<()> {
@@ -261,11 +264,6 @@ impl Instance {
             put(i, x);
         }
         Ok(())
-    }
-
-    /// Set `vrs` to `values`; all or nothing (a rejected call leaves every old value).
-    pub fn set_values(&mut self, vrs: &[u32], values: &[f64], fam: Family) -> FmiResult<Status> {
-        self.set_values_with(vrs, |i| values[i], fam)
     }
 
     /// Whether `v` may be set to `x` now (type family already checked).

@@ -977,13 +977,6 @@ impl Actuator {
         (u.p_s - p.r1 * q1, u.p_o + p.r2 * q1)
     }
 
-    /// The lower of the two chamber pressures at the current time (see `chamber_pressures`).
-    #[inline]
-    pub fn min_pressure(&self) -> f64 {
-        let (p1, p2) = self.chamber_pressures();
-        p1.min(p2)
-    }
-
     /// Outputs at the current time.
     pub fn outputs(&self) -> Outputs {
         evaluate(&self.p, &self.disc, &self.st, &self.inputs.at(self.t)).0
@@ -1326,7 +1319,6 @@ mod tests {
                 let o = a.outputs();
                 let (p1, p2) = a.chamber_pressures();
                 assert_eq!((p1.to_bits(), p2.to_bits()), (o.p1.to_bits(), o.p2.to_bits()), "t = {t}");
-                assert_eq!(a.min_pressure(), o.p1.min(o.p2));
             }
         }
     }
