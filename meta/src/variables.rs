@@ -521,8 +521,18 @@ pub const DERIVATIVES: [u32; 4] = [vr::DER_X, vr::DER_V, vr::DER_P1_STATE, vr::D
 pub const N_EVENT_INDICATORS: usize = 4;
 
 /// The variable with this value reference.
+/// Without a search: each group numbers its value references from 0, 100, 200, 300 or 400 in
+/// declaration order (`value_references_are_numbered_in_order_within_their_group`).
 pub fn by_vr(vr: u32) -> Option<&'static Var> {
-    VARIABLES.iter().find(|v| v.vr == vr)
+    let group: &'static [Var] = match vr / 100 {
+        0 => INPUTS,
+        1 => OUTPUTS,
+        2 => PARAMETERS,
+        3 => CALCULATED,
+        4 => LOCALS,
+        _ => return None,
+    };
+    group.get((vr % 100) as usize).filter(|v| v.vr == vr)
 }
 
 /// The variable with this name.
@@ -586,6 +596,21 @@ mod tests {
                 assert_eq!((st.ty, st.variability), (VarType::Real, Variability::Continuous));
             }
         }
+    }
+
+    #[test]
+    fn value_references_are_numbered_in_order_within_their_group() {
+        for group in [INPUTS, OUTPUTS, PARAMETERS, CALCULATED, LOCALS] {
+            let base = group[0].vr;
+            assert_eq!(base % 100, 0);
+            for (i, v) in group.iter().enumerate() {
+                assert_eq!(v.vr, base + i as u32, "{}", v.name);
+                assert_eq!(by_vr(v.vr), Some(v));
+            }
+            assert_eq!(by_vr(base + group.len() as u32), None);
+        }
+        assert_eq!(by_vr(500), None);
+        assert_eq!(by_vr(u32::MAX), None);
     }
 
     #[test]
