@@ -29,15 +29,11 @@ use hydraulic_actuator::fmi::{
 };
 use hydraulic_actuator::model::{Actuator, Inputs, Params, Resolved};
 use hydraulic_actuator::solver::{Integrator, OdeSystem, Rodas4, Tolerances};
+use hydraulic_actuator::variables::vr;
 use nalgebra::{SMatrix, SVector};
 
 const P: f64 = 6.9e4;
 const H: f64 = 1e-3;
-// Value references of modelDescription.xml (part of the FMU's interface).
-const VR_P_S: u32 = 0;
-const VR_P_O: u32 = 1;
-const VR_F_EXT: u32 = 2;
-const VR_COMPRESSIBLE: u32 = 212;
 
 const SCENARIOS: [&str; 12] = [
     "fmi/incompressible/step",
@@ -131,7 +127,7 @@ fn run_fmi(compressible: bool, kind: &str, n: usize) {
     };
     let name = CString::new("bench").unwrap();
     let guid = CString::new(hydraulic_actuator::model_description::guid()).unwrap();
-    let vrs = [VR_P_S, VR_P_O, VR_F_EXT];
+    let vrs = [vr::P_S, vr::P_O, vr::F_EXT];
     // SAFETY: valid pointers to live locals; the instance is used only between instantiate and free.
     unsafe {
         let c = fmi2Instantiate(
@@ -146,7 +142,7 @@ fn run_fmi(compressible: bool, kind: &str, n: usize) {
         assert!(!c.is_null());
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
         let b = compressible as i32;
-        assert_eq!(fmi2SetBoolean(c, &VR_COMPRESSIBLE, 1, &b), 0);
+        assert_eq!(fmi2SetBoolean(c, &vr::COMPRESSIBLE, 1, &b), 0);
         assert_eq!(fmi2EnterInitializationMode(c), 0);
         assert_eq!(fmi2ExitInitializationMode(c), 0);
         let mut supply = Supply::new(kind);
