@@ -720,7 +720,7 @@ fn cmd_bench(args: &[String]) -> Result<()> {
             if !have("valgrind") {
                 return Err("valgrind is needed for the instruction counts: apt-get install -y valgrind".into());
             }
-            xtask::bench::cmd_bench(args)
+            xtask::bench::cmd_bench(cargo(), args)
         }
     }
 }

@@ -34,30 +34,11 @@ const TABLE: [(&str, &str, Option<f64>); 12] = [
     ("bare/rodas", "bare/rodas", None),
 ];
 
-fn workspace_root() -> Result<PathBuf, String> {
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for dir in [here.parent(), Some(here)].into_iter().flatten() {
-        if dir.join("benches").join(format!("{BENCH}.rs")).is_file() {
-            return Ok(dir.to_path_buf());
-        }
-    }
-    let out = Command::new(cargo_program())
-        .args(["locate-project", "--workspace", "--message-format", "plain"])
-        .output()
-        .map_err(|e| format!("cargo locate-project: {e}"))?;
-    let manifest = String::from_utf8_lossy(&out.stdout).trim().to_string();
-    Path::new(&manifest).parent().map(Path::to_path_buf).ok_or_else(|| "cannot find the workspace root".to_string())
-}
-
-fn cargo_program() -> std::ffi::OsString {
-    std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into())
-}
-
-/// Build the bench binary (bench profile = release) and return its path.
-fn build(root: &Path) -> Result<PathBuf, String> {
+/// Build the bench binary (bench profile = release) with `cargo` (a cargo command in the
+/// workspace root) and return its path.
+fn build(mut cargo: Command) -> Result<PathBuf, String> {
     eprintln!("building benches/{BENCH}.rs (release) ...");
-    let out = Command::new(cargo_program())
-        .current_dir(root)
+    let out = cargo
         .args(["bench", "--no-run", "--bench", BENCH, "--message-format=json"])
         .stderr(Stdio::inherit())
         .output()
@@ -160,7 +141,8 @@ fn measure(exe: &Path, name: &'static str, n1: u64, n2: u64, tmp: &Path) -> Resu
     Ok(Row { name, per_step: (i2 as f64 - i1 as f64) / dn, steps: (s2 - s1) as f64 / dn, rhs: (r2 - r1) as f64 / dn })
 }
 
-pub fn cmd_bench(args: &[String]) -> Result<(), String> {
+/// The command: `cargo` is a cargo command in the workspace root, `args` the command line.
+pub fn cmd_bench(cargo: Command, args: &[String]) -> Result<(), String> {
     let mut n1 = 200u64;
     let mut n2 = 1200u64;
     let mut filters: Vec<&str> = Vec::new();
@@ -189,8 +171,7 @@ pub fn cmd_bench(args: &[String]) -> Result<(), String> {
             f => filters.push(f),
         }
     }
-    let root = workspace_root()?;
-    let exe = build(&root)?;
+    let exe = build(cargo)?;
     let tmp = std::env::temp_dir().join(format!("xtask-bench-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
     let selected: Vec<_> = TABLE
