@@ -409,7 +409,7 @@ impl Instance {
     /// New input values: to the model (Model Exchange: the mode changes only in
     /// fmi2NewDiscreteStates), then to the layer's state; an error if the outputs or state
     /// derivatives are not finite with them.
-    #[inline]
+    #[inline(always)]
     fn apply_inputs(&mut self, u: Inputs) -> FmiResult<()> {
         let Some(m) = self.model.as_mut() else {
             self.s.u = u;
