@@ -87,6 +87,9 @@ pub struct Dopri5<const N: usize> {
     expo1: f64,
     facc1: f64,
     facc2: f64,
+    /// Below this error the first step after a reset has its step-size factor clamped at
+    /// `facc2` whatever `err^expo1` is (see `controller_constants`): no `powf` needed.
+    err_clamped_initial: f64,
 }
 
 impl<const N: usize> Dopri5<N> {
@@ -106,6 +109,7 @@ impl<const N: usize> Dopri5<N> {
             expo1: 0.0,
             facc1: 0.0,
             facc2: 0.0,
+            err_clamped_initial: 0.0,
         };
         d.controller_constants();
         d
@@ -116,6 +120,14 @@ impl<const N: usize> Dopri5<N> {
         self.expo1 = 0.2 - self.beta * 0.75;
         self.facc1 = 1.0 / self.core.fac_min;
         self.facc2 = 1.0 / self.core.fac_max;
+        // The factor of an accepted first step is max(min(err^expo1 / pi / safety, facc1),
+        // facc2), pi = facold0_pow: facc2 for every err with err^expo1 <= facc2 pi safety. The
+        // bound err <= (facc2 pi safety)^(1/expo1), lowered by 0.1 % (0.2 % in err^expo1 for an
+        // expo1 near 0.17, far above the rounding of the powers), keeps the result of every err
+        // below it bit for bit what the formula gives, so the power can be skipped there.
+        let x = self.facc2 * self.facold0_pow * self.core.safety;
+        self.err_clamped_initial =
+            if self.expo1 > 0.0 && x > 0.0 && x < 1.0 { 0.999 * x.powf(1.0 / self.expo1) } else { 0.0 };
     }
 
     /// Step-size controller settings: safety factor (default 0.9), bounds of h_new/h (default
@@ -199,10 +211,14 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
             if self.core.is_fixed() || err <= 1.0 {
                 // Accept.
                 if !self.core.is_fixed() {
-                    let fac11 = err.powf(expo1);
-                    let pi = if self.facold_initial { self.facold0_pow } else { self.facold.powf(self.beta) };
                     // min/max with bounds that are not NaN (facc1, facc2 and 1e-4 are positive).
-                    let fac = max_to(min_to(fac11 / pi / self.core.safety, facc1), facc2);
+                    let fac = if self.facold_initial && err <= self.err_clamped_initial {
+                        facc2
+                    } else {
+                        let fac11 = err.powf(expo1);
+                        let pi = if self.facold_initial { self.facold0_pow } else { self.facold.powf(self.beta) };
+                        max_to(min_to(fac11 / pi / self.core.safety, facc1), facc2)
+                    };
                     self.facold = max_to(err, 1e-4);
                     self.facold_initial = false;
                     self.core.propose(hs / fac, h, &trial, &attempts);
@@ -322,6 +338,26 @@ mod tests {
         assert_eq!(d.t(), 10.0);
         let ex = rot_exact(10.0);
         ((d.y() - ex).norm() / ex.norm(), d.stats().accepted)
+    }
+
+    /// Below `err_clamped_initial` the controller's formula gives `facc2` for every error (so
+    /// skipping its powers changes no bit), and just above the unlowered bound it does not (the
+    /// bound is not needlessly low), for the default and another controller setting.
+    #[test]
+    fn clamped_first_step_factor_needs_no_power() {
+        for (safety, fac_min, fac_max, beta) in [(0.9, 0.2, 10.0, 0.04), (0.8, 0.25, 4.0, 0.08)] {
+            let mut d = Dopri5::<2>::new(tol(1e-8, 1e-10));
+            d.set_controller(safety, fac_min, fac_max, beta);
+            let formula = |err: f64| max_to(min_to(err.powf(d.expo1) / d.facold0_pow / safety, d.facc1), d.facc2);
+            let bound = d.err_clamped_initial;
+            assert!(bound > 0.0);
+            for k in 0..=4000 {
+                let err = bound * 10f64.powf(-12.0 * k as f64 / 4000.0);
+                assert_eq!(formula(err).to_bits(), d.facc2.to_bits(), "err {err:e}");
+            }
+            assert_eq!(formula(0.0).to_bits(), d.facc2.to_bits());
+            assert!(formula(bound / 0.999 * 1.001) > d.facc2);
+        }
     }
 
     #[test]
