@@ -178,6 +178,9 @@ pub struct Rodas4<const N: usize> {
     /// every step).
     fac1: f64,
     fac2: f64,
+    /// Below this error the factor err^(1/4) / safety is clamped at `fac2` (see
+    /// [`Rodas4::clamped_below`]): no `powf` needed there.
+    err_clamped: f64,
 }
 
 impl<const N: usize> Rodas4<N> {
@@ -194,7 +197,21 @@ impl<const N: usize> Rodas4<N> {
             predictive: true,
             fac1: 1.0 / core.fac_min,
             fac2: 1.0 / core.fac_max,
+            err_clamped: Self::clamped_below(1.0 / core.fac_max, core.safety),
             core,
+        }
+    }
+
+    /// The error below which max(min(err^(1/4) / safety, fac1), fac2) is `fac2`: err^(1/4) <=
+    /// fac2 safety, i.e. err <= (fac2 safety)^4, lowered by 0.1 % (0.025 % in err^(1/4), far
+    /// above the rounding of the power and the quotient), so that every err below it gives
+    /// bit for bit what the formula gives.
+    fn clamped_below(fac2: f64, safety: f64) -> f64 {
+        let x = fac2 * safety;
+        if x > 0.0 && x < 1.0 {
+            0.999 * (x * x) * (x * x)
+        } else {
+            0.0
         }
     }
 
@@ -207,6 +224,7 @@ impl<const N: usize> Rodas4<N> {
         self.predictive = predictive;
         self.fac1 = 1.0 / fac_min;
         self.fac2 = 1.0 / fac_max;
+        self.err_clamped = Self::clamped_below(self.fac2, safety);
     }
 }
 
@@ -282,7 +300,11 @@ where
             }
 
             // min/max with bounds that are not NaN (fac1, fac2, 1e-2 positive; facgus clamped).
-            let mut fac = max_to(min_to(err.powf(0.25) / self.core.safety, fac1), fac2);
+            let mut fac = if err <= self.err_clamped {
+                fac2
+            } else {
+                max_to(min_to(err.powf(0.25) / self.core.safety, fac1), fac2)
+            };
             if self.core.is_fixed() || err <= 1.0 {
                 // Accept.
                 if !self.core.is_fixed() {
@@ -331,6 +353,24 @@ mod tests {
     use super::*;
     use crate::solver::test_systems::{tol, NonAuto, NonLin, Rot};
     use crate::solver::Dopri5;
+
+    /// Below `err_clamped` the controller's first factor is `fac2` for every error (so skipping
+    /// its power changes no bit), and just above the unlowered bound it is not.
+    #[test]
+    fn clamped_factor_needs_no_power() {
+        for (safety, fac_min, fac_max) in [(0.9, 0.2, 6.0), (0.8, 0.25, 4.0)] {
+            let mut r = Rodas4::<2>::new(tol(1e-8, 1e-10));
+            r.set_controller(safety, fac_min, fac_max, true);
+            let formula = |err: f64| max_to(min_to(err.powf(0.25) / safety, r.fac1), r.fac2);
+            let bound = r.err_clamped;
+            assert!(bound > 0.0);
+            for k in 0..=4000 {
+                let err = bound * 10f64.powf(-12.0 * k as f64 / 4000.0);
+                assert_eq!(formula(err).to_bits(), r.fac2.to_bits(), "err {err:e}");
+            }
+            assert!(formula(bound / 0.999 * 1.001) > r.fac2);
+        }
+    }
 
     /// SmallLu gives nalgebra's LU bits: factors, invertibility and solutions, on random,
     /// badly scaled, pivoting and singular matrices.
