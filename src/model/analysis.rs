@@ -104,6 +104,7 @@ struct Growth {
 /// there has a real part <= 0 (to rounding, relative to the fastest mode).
 fn compressible_growth(p: &Resolved) -> Option<Growth> {
     use super::physics::{jacobian, Discrete, Inputs, State};
+    use nalgebra::linalg::balancing::balance_parlett_reinsch;
     use nalgebra::{Matrix4, Schur};
     let mut worst: Option<Growth> = None;
     for x in [0.0, -0.4 * 0.5 * p.stroke, 0.4 * 0.5 * p.stroke] {
@@ -113,15 +114,24 @@ fn compressible_growth(p: &Resolved) -> Option<Growth> {
         // About a steady slide the net flow into each chamber is zero: no d/dx of the volumes.
         j[2][0] = 0.0;
         j[3][0] = 0.0;
-        let m = Matrix4::from_fn(|r, c| j[r][c]);
+        let mut m = Matrix4::from_fn(|r, c| j[r][c]);
         if !m.iter().all(|v| v.is_finite()) {
             continue;
         }
+        // Balanced first (a diagonal similarity, the same eigenvalues): the entries span 15
+        // decades, and unbalanced the slow mechanical pair's real part came out 30 % off (an
+        // absolute error of about 1e-10 times the fastest mode), enough to hide a growth of
+        // 0.0045/s next to an oil-column mode of 2.5e7/s.
+        balance_parlett_reinsch(&mut m);
         let Some(schur) = Schur::try_new(m, f64::EPSILON, 1000) else { continue };
         let eig = schur.complex_eigenvalues();
         let scale = eig.iter().map(|e| e.norm()).fold(0.0, f64::max);
         for e in eig.iter() {
-            if e.re > 1e-9 * scale && worst.is_none_or(|w| e.re > w.rate) {
+            // Growth beyond the rounding of the balanced eigenvalues: 100 ulp of the fastest
+            // mode, and 1e-9 of the mode's own modulus. (Balanced, the slow pair of a
+            // 4.6e10/s oil column agreed at the three positions to 1e-14/s; unbalanced it was
+            // off by 0.03/s, 30 times its growth.)
+            if e.re > 1e-14 * scale + 1e-9 * e.norm() && worst.is_none_or(|w| e.re > w.rate) {
                 worst = Some(Growth { x, rate: e.re, frequency: e.im.abs() / (2.0 * core::f64::consts::PI) });
             }
         }
@@ -194,6 +204,60 @@ mod tests {
         assert_eq!(divergence_warning(&stiff), None, "{:?}", compressible_growth(&stiff));
         // With R2 = R1 the hydraulic damping is small and D < 0: the slow mode grows.
         assert!(!divergence_warning(&Params { r2: 4.41e5, ..q }.resolve().unwrap()).unwrap().contains("oscillating"));
+        // A heavy piston with a tiny area (random parameters found it): D = -25.6 N s/m, so the
+        // mechanical pair grows at -D/(2M) = 0.0045/s, next to an oil-column mode of 2.5e7/s.
+        let slow = Params {
+            m: 2888.4,
+            a_p: 1.2665e-6,
+            f0: 124.55,
+            xi: 0.27412,
+            delta: 8.295,
+            gamma: 0.2806,
+            r1: 7.599e6,
+            r2: 1.1234e11,
+            g_l: 0.0,
+            k_o: 13995.0,
+            c: 0.0,
+            end_stops: true,
+            beta_e: 6.108e7,
+            stroke: 0.4153,
+            v_dead: 6.2e-8,
+            ..base
+        }
+        .resolve()
+        .unwrap();
+        let l = linear(&slow);
+        assert!(l.d < 0.0, "{l:?}");
+        let g = compressible_growth(&slow).expect("the slow growth");
+        let expected = -l.d / (2.0 * slow.m);
+        assert!((g.rate - expected).abs() < 0.02 * expected && g.frequency > 0.3, "{g:?}, expected {expected}");
+        // The same next to an oil column of 4.6e10/s (stiff oil, small dead volume): D = -20.9
+        // N s/m, growth 0.00122/s.
+        let slower = Params {
+            m: 8560.2,
+            a_p: 6.822e-5,
+            f0: 97.052,
+            xi: 0.48266,
+            delta: 1.1517,
+            gamma: 0.02213,
+            r1: 1.9115e9,
+            r2: 9881.3,
+            g_l: 1.2812e-10,
+            k_o: 568729.0,
+            c: 17.822,
+            end_stops: true,
+            beta_e: 3.5616e9,
+            stroke: 0.37557,
+            v_dead: 9.3176e-8,
+            ..base
+        }
+        .resolve()
+        .unwrap();
+        let l = linear(&slower);
+        assert!(l.d < 0.0, "{l:?}");
+        let g = compressible_growth(&slower).expect("the slow growth");
+        let expected = -l.d / (2.0 * slower.m);
+        assert!((g.rate - expected).abs() < 0.02 * expected && g.frequency > 1.0, "{g:?}, expected {expected}");
     }
 
     #[test]
