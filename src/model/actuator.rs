@@ -1983,6 +1983,40 @@ mod tests {
         assert!(b.outputs().v > 0.0 && b.counters().steps < 500, "{:?} {:?}", b.outputs(), b.counters());
     }
 
+    /// A velocity layer shorter than the time resolution: law 6 (linear), D = c_h = 3.3e11 N s/m
+    /// with M = 0.01 kg, so tau1 = 3e-14 s: RODAS's error estimate is large for every step near
+    /// it and drove the step below the smallest one at t = 0 (1e-14 s), starting at v0 = 0.05
+    /// m/s against v_inf = 1.08e-7 m/s (random parameters found such sets). Searched from above,
+    /// one long L-stable step crosses the layer: v = v_inf + (v0 - v_inf) exp(-t/tau1) is v_inf
+    /// at the end of the call, x = v_inf t + (v0 - v_inf) tau1.
+    #[test]
+    fn velocity_layer_below_the_time_resolution_is_crossed() {
+        let base =
+            Params { friction_model: 6, m: 0.01, g_l: 0.0, f0: 0.0, a_p: 0.5, end_stops: false, ..Params::default() };
+        let mu = base.a_p * (1.0 - base.gamma);
+        let tau = 3e-14;
+        let d = base.m / tau;
+        let r = (d - base.delta) / (mu * 2.0 * base.a_p);
+        let p = Params { r1: r, r2: r, v0: 0.05, ..base };
+        let mut a = Actuator::new(p).unwrap();
+        assert!((a.linear().tau1 - tau).abs() < 1e-9 * tau, "{:?}", a.linear());
+        let p_s = 6.9e4;
+        let v_inf = mu * p_s / d;
+        a.set_inputs(Inputs { p_s, ..Default::default() }, Inputs::default()).unwrap();
+        for k in 1..=20 {
+            let t = k as f64 * 1e-3;
+            a.advance(t).unwrap_or_else(|e| panic!("t = {t}: {e}"));
+            let o = a.outputs();
+            let x = v_inf * t + (p.v0 - v_inf) * tau;
+            // v to atol (the layer's residue after the L-stable step), x to 1e-9 (its jump is 1.5e-15 m).
+            assert!(
+                (o.v - v_inf).abs() <= p.atol && (o.x - x).abs() <= 1e-9 * x,
+                "t = {t}: {o:?}, v_inf {v_inf}, x {x}"
+            );
+        }
+        assert!(a.counters().steps < 400, "{:?}", a.counters());
+    }
+
     /// Stiff incompressible parameters with calls that alternate between DOPRI5 (short calls) and
     /// RODAS (long ones), and a stiff compressible set whose held-input calls hand over from RODAS
     /// to EXPRB32: a restored actuator continues bit for bit.

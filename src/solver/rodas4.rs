@@ -251,8 +251,24 @@ where
         let (fac1, fac2) = (self.fac1, self.fac2); // 5, 1/6
         let mut attempts = Attempts::new();
         let ident = SMatrix::<f64, N, N>::identity();
+        let mut from_above = false;
         loop {
-            let trial = self.core.trial(h, t_max, &attempts)?;
+            let trial = match self.core.trial(h, t_max, &attempts) {
+                Ok(trial) => trial,
+                // The error estimate drove the step below the time resolution: a stiff transient
+                // faster than that (a velocity layer of tau = M/(A_p^2 R) ~ 1e-14 s, say), whose
+                // estimate is large for every step near its time constant. L-stable, RODAS damps
+                // such a layer in one step much longer than it, where its estimate is small
+                // again: search once more from above, from the whole window down, before giving
+                // up. (Only where the step would fail otherwise: nothing else changes.)
+                Err(StepError::StepSizeTooSmall { .. }) if !from_above && attempts.cause == RejectCause::Error => {
+                    from_above = true;
+                    attempts = Attempts::new();
+                    h = t_max - t;
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
             let (hs, t_new) = (trial.hs, trial.t_new);
 
             // Iteration matrix E = 1/(h gamma) I - J, factorised once for all stages.
