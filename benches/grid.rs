@@ -12,7 +12,11 @@
 //! model, for the mean over the run and for the most expensive single step.
 //!
 //! Arguments: `--all` prints every grid point; `GRID_MAX_STEPS` (default 1e6, the model's
-//! own cap) bounds the integrator steps per call.
+//! own cap) bounds the integrator steps per call. `GRID_POINT=M,A_p,R` runs only the default
+//! and that point of the compressible model, and `GRID_TOL=rtol,atol` sets the model's
+//! tolerances (default 1e-8,1e-10), e.g. to see whether a point's events converge:
+//! `GRID_POINT=1e-3,1,1e9 GRID_TOL=1e-10,1e-12 cargo xtask bench grid`. The model's wall-clock budget per call is off
+//! here, so that the counts are the same on a loaded machine.
 
 use std::time::Instant;
 
@@ -41,6 +45,9 @@ struct Cost {
 fn run(params: Params, max_steps: u64) -> Cost {
     let mut a = Actuator::new(params).unwrap_or_else(|e| panic!("{e}: {params:?}"));
     a.max_steps = max_steps;
+    // No wall-clock budget: the counts must not depend on the machine's load (the slowest call
+    // of a stick-slip point at the oil-column frequency takes tens of ms, more under load).
+    a.max_seconds = f64::INFINITY;
     // Enough supply for the piston to break away and slide at every grid point.
     let supply = P.max(3.0 * a.linear().dps_min);
     let (mut max, mut worst_wall, mut failed) = (0u64, 0.0f64, None);
@@ -81,12 +88,24 @@ fn main() {
     let masses: Vec<f64> = (-3..=4).map(|e| 10f64.powi(e)).collect();
     let areas: Vec<f64> = (-6..=0).map(|e| 10f64.powi(e)).collect();
     let resistances: Vec<f64> = [0.0, 1e5, 1e7, 1e9, 1e11, 1e13].to_vec();
+    let list = |name: &str| -> Option<Vec<f64>> {
+        let v = std::env::var(name).ok()?;
+        Some(v.split(',').map(|x| x.trim().parse().unwrap_or_else(|_| panic!("{name}: not a number: {x}"))).collect())
+    };
+    let tol = list("GRID_TOL").map(|t| (t[0], t[1]));
+    let point = list("GRID_POINT");
+    let (masses, areas, resistances) = match &point {
+        Some(p) => (vec![p[0]], vec![p[1]], vec![p[2]]),
+        None => (masses, areas, resistances),
+    };
     let wall = Instant::now();
     println!("| model | M [kg] | A_p [m2] | R1 = R2 [Pa s/m3] | (RHS + Jac) / step, mean | RHS | Jac | max of one step | ratio mean | ratio max | events | slowest step [ms] | failed |");
     println!("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
-    for compressible in [false, true] {
+    let models: &[bool] = if point.is_some() { &[true] } else { &[false, true] };
+    for &compressible in models {
         let model = if compressible { "compressible" } else { "incompressible" };
-        let base = Params { compressible, ..Params::default() };
+        let (rtol, atol) = tol.unwrap_or((Params::default().rtol, Params::default().atol));
+        let base = Params { compressible, rtol, atol, ..Params::default() };
         let d = run(base, max_steps);
         let row = |m: &str, a: &str, r: &str, c: &Cost| {
             println!(

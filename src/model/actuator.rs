@@ -542,6 +542,138 @@ enum Outcome {
     Redo(f64),
 }
 
+/// Compressible model, sliding in direction `s`: whether the velocity keeps its sign inside an
+/// EXPRB32 step of length `h` from `y0` = (x, v, p1, p2), on the linear problem
+/// y' = f0 + J (y - y0) + ft t that the step solves exactly (`lin` = (f0, J, ft)). The velocity
+/// zero event is detected at the ends of a step only; EXPRB32 is exact on linear dynamics, so it
+/// takes steps over many periods of the piston's oscillation on the oil columns, and where that
+/// oscillation's amplitude exceeds the mean velocity the velocity crosses zero inside the step
+/// (stick-slip at the oil-column frequency) with both ends sliding. A step that this function
+/// cannot certify is integrated again by RODAS, whose dense output locates the zero
+/// (`Outcome::Redo`, `velocity_dip`). Two certificates, the cheap one first:
+///
+/// 1. Energy: w(t) = y(t) - y*(t), the deviation from the quasi-steady motion y* (a linear drift
+///    in t, from J w* = -(f0 + ft t) - J^-1 ft), obeys w' = J w. In the norm
+///    |w|^2 = K_o/M x^2 + v^2 + w1 p1^2 + w2 p2^2, with w1, w2 chosen so that the coupling of v
+///    and the pressures is skew (the oil columns' potential energy against the kinetic energy),
+///    |w(t)| <= exp(g t) |w(0)|, g the largest eigenvalue of the symmetric part of the scaled J
+///    (bounded by Gershgorin's discs): the friction's negative slope shows up there as growth,
+///    the ports and the leakage as decay. So |v - v*| <= exp(g h) |w(0)|, and the sign cannot
+///    change while s v* stays above that by more than `depth` (a hundredth of the velocity's
+///    absolute tolerance, for the nonlinear remainder the step's error estimate leaves).
+///    (Without a load spring x has no restoring force: it is
+///    left out, its drift through the volumes taken as the forcing J[., x] v0.)
+/// 2. Samples: the exact solution of the linear problem at 12 or more points per period of the
+///    oil-column oscillation (propagated with phi_1 and phi_2 of the sub-step), with the cubic
+///    Hermite interpolant of (v, a) between two samples.
+fn velocity_keeps_sign(
+    s: f64,
+    depth: f64,
+    y0: &SVector<f64, 4>,
+    lin: &crate::solver::exprb::Linearisation<4>,
+    h: f64,
+) -> bool {
+    let (f0, j, ft) = (&lin.f0, &lin.jac, &lin.ft);
+    // 1. Energy certificate.
+    let spring = j[(1, 0)] != 0.0;
+    let (mut jr, mut f0r, mut ftr) = (*j, *f0, *ft);
+    if !spring {
+        for i in 1..4 {
+            ftr[i] += j[(i, 0)] * y0[1];
+            jr[(i, 0)] = 0.0;
+            jr[(0, i)] = 0.0;
+        }
+        jr[(0, 0)] = -1.0;
+        f0r[0] = 0.0;
+        ftr[0] = 0.0;
+    }
+    let w = [if spring { -j[(1, 0)] / j[(0, 1)] } else { 1.0 }, 1.0, j[(1, 2)] / -j[(2, 1)], j[(1, 3)] / -j[(3, 1)]];
+    if w.iter().all(|&x| x > 0.0 && x.is_finite()) {
+        let lu = crate::solver::rodas4::SmallLu::new(&jr);
+        let mut e = ftr;
+        let mut d = f0r;
+        if lu.solve_mut(&mut e) && {
+            d += e;
+            lu.solve_mut(&mut d)
+        } {
+            let v_bar = (s * (y0[1] - d[1])).min(s * (y0[1] - d[1] - h * e[1]));
+            let norm = (0..4).map(|i| w[i] * d[i] * d[i]).sum::<f64>().sqrt();
+            let sw = w.map(f64::sqrt);
+            let g = (0..4)
+                .map(|i| {
+                    let off: f64 = (0..4)
+                        .filter(|&k| k != i)
+                        .map(|k| (0.5 * (sw[i] / sw[k] * jr[(i, k)] + sw[k] / sw[i] * jr[(k, i)])).abs())
+                        .sum();
+                    jr[(i, i)] + off
+                })
+                .fold(f64::NEG_INFINITY, f64::max);
+            let amp = (g.max(0.0) * h).exp() * norm;
+            if v_bar - amp > depth {
+                return true;
+            }
+        }
+    }
+    // 2. Samples of the linear problem's solution.
+    let w2 = j[(1, 2)] * -j[(2, 1)] + j[(1, 3)] * -j[(3, 1)] - j[(1, 0)];
+    let omega = w2.max(0.0).sqrt();
+    let n = (2.0 * h * omega).ceil().max(1.0);
+    // (NaN, from a non-finite J, fails too.)
+    if n.is_nan() || n > 2048.0 {
+        return false;
+    }
+    if n == 1.0 {
+        // One sample interval: the step's own U2 is the linear problem's solution at its end.
+        let f1 = f0 + j * (lin.u2 - y0) + ft * h;
+        return hermite_keeps_sign(s, y0[1], f0[1] * h, lin.u2[1], f1[1] * h);
+    }
+    let dt = h / n;
+    let [_, p1, p2, _] = crate::solver::exprb::phi_functions(&(j * dt));
+    let (k1, k2) = (p1 * dt, p2 * (dt * dt) * ft);
+    let mut y = *y0;
+    let mut f = *f0;
+    for k in 1..=n as u32 {
+        let y_new = y + k1 * f + k2;
+        let f_new = f0 + j * (y_new - y0) + ft * (k as f64 * dt);
+        if !hermite_keeps_sign(s, y[1], f[1] * dt, y_new[1], f_new[1] * dt) {
+            return false;
+        }
+        y = y_new;
+        f = f_new;
+    }
+    true
+}
+
+/// Whether s p(u) > 0 on [0, 1] for the cubic p with p(0) = a, p(1) = b, p'(0) = da, p'(1) = db.
+fn hermite_keeps_sign(s: f64, a: f64, da: f64, b: f64, db: f64) -> bool {
+    let (a, da, b, db) = (s * a, s * da, s * b, s * db);
+    if a.is_nan() || b.is_nan() || a <= 0.0 || b <= 0.0 {
+        return false;
+    }
+    // p(u) = a + da u + c2 u^2 + c3 u^3.
+    let c2 = 3.0 * (b - a) - 2.0 * da - db;
+    let c3 = 2.0 * (a - b) + da + db;
+    let p = |u: f64| a + u * (da + u * (c2 + u * c3));
+    // Extrema: p'(u) = da + 2 c2 u + 3 c3 u^2 = 0.
+    let (qa, qb, qc) = (3.0 * c3, 2.0 * c2, da);
+    let roots = if qa.abs() <= 1e-12 * (qb.abs() + qc.abs()) {
+        if qb != 0.0 {
+            [-qc / qb, -1.0]
+        } else {
+            [-1.0, -1.0]
+        }
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc < 0.0 {
+            [-1.0, -1.0]
+        } else {
+            let r = disc.sqrt();
+            [(-qb + r) / (2.0 * qa), (-qb - r) / (2.0 * qa)]
+        }
+    };
+    roots.iter().all(|&u| !(u > 0.0 && u < 1.0) || p(u) > 0.0)
+}
+
 /// Find the time in (a, b] where g changes sign from positive (at a) to <= 0 (at b): Illinois
 /// variant of regula falsi, to ~1e-14 relative in time.
 fn locate(g: impl Fn(f64) -> f64, mut a: f64, mut ga: f64, mut b: f64, mut gb: f64) -> f64 {
@@ -575,6 +707,90 @@ fn locate(g: impl Fn(f64) -> f64, mut a: f64, mut ga: f64, mut b: f64, mut gb: f
         }
     }
     b
+}
+
+/// Compressible, sliding in direction `s`: two times inside the last step (t0, t1), the first
+/// with the dense output's velocity in the direction of the mode (s v > 0), the second later and
+/// against it (s v < -`depth`), though both ends of the step slide, if there are such. The
+/// piston's oscillation on the oil columns can take the velocity through zero and back within
+/// one step; the velocity zero event must then be located there, not missed because the
+/// indicator is positive at the step's ends. RODAS's dense output is a cubic in the step
+/// fraction: its velocity is fitted through four points and its interior extrema are looked at.
+/// `depth` (a hundredth of the velocity's absolute tolerance) keeps rounding out: a cubic that
+/// starts at v = 0 with zero slope (a breakaway) has an extremum at its start.
+#[inline(always)]
+fn velocity_dip<I: Integrator<N>, const N: usize>(
+    integ: &I,
+    s: f64,
+    depth: f64,
+    t0: f64,
+    t1: f64,
+) -> Option<(f64, f64)> {
+    let h = t1 - t0;
+    let at = |u: f64| s * integ.dense(t0 + u * h)[1];
+    // Both ends slide (s v > 0): no dip where the dense output stays closer to the chord.
+    let (v0, v1) = (at(0.0), at(1.0));
+    if v0.min(v1) > integ.dense_chord_bound(1) {
+        return None;
+    }
+    let (va, vb) = (at(1.0 / 3.0), at(2.0 / 3.0));
+    // The cubic through (0, v0), (1/3, va), (2/3, vb), (1, v1) in Newton's form:
+    // p(u) = v0 + d1 u + d2 u (u - 1/3) + d3 u (u - 1/3) (u - 2/3).
+    let (d1, d1b, d1c) = (3.0 * (va - v0), 3.0 * (vb - va), 3.0 * (v1 - vb));
+    let (d2, d2b) = (1.5 * (d1b - d1), 1.5 * (d1c - d1b));
+    let d3 = d2b - d2;
+    // p'(u) = qa u^2 + qb u + qc.
+    let (qa, qb, qc) = (3.0 * d3, 2.0 * d2 - 2.0 * d3, d1 - d2 / 3.0 + d3 * 2.0 / 9.0);
+    let mut roots = [f64::NAN; 2];
+    if qa.abs() > 1e-12 * (qb.abs() + qc.abs()) {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let r = disc.sqrt();
+            roots = [(-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)];
+        }
+    } else if qb != 0.0 {
+        roots[0] = -qc / qb;
+    }
+    // Candidates in time order: the samples and the interior extrema.
+    let mut pts = [(0.0, v0), (1.0 / 3.0, va), (2.0 / 3.0, vb), (2.0, 0.0), (2.0, 0.0)];
+    for (k, u) in roots.into_iter().enumerate() {
+        if u > 0.0 && u < 1.0 {
+            pts[3 + k] = (u, at(u));
+        }
+    }
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut positive = None;
+    for &(u, v) in pts.iter().filter(|p| p.0 < 1.0) {
+        if v > 0.0 && positive.is_none() {
+            positive = Some(u);
+        } else if v < -depth {
+            return positive.map(|ua| (t0 + ua * h, t0 + u * h));
+        }
+    }
+    None
+}
+
+/// The velocity zero event in (ta, tm) found by [`velocity_dip`], or the end stop if the
+/// piston passed it before tm (out of line: rare).
+#[allow(clippy::too_many_arguments)]
+#[cold]
+#[inline(never)]
+fn dip_event<I: Integrator<N>, const N: usize>(
+    integ: &I,
+    p: &Resolved,
+    d: Discrete,
+    u: &InputTrack,
+    st: State,
+    t: f64,
+    ta: f64,
+    tm: f64,
+) -> Outcome {
+    let ind = |tc: f64| indicators(p, &d, &unpack(&integ.dense(tc), &st), &u.at(tc));
+    let g0 = indicators(p, &d, &st, &u.at(t));
+    let gm = ind(tm);
+    let (i, a, ga) = if gm[3] < 0.0 { (3, t, g0[3]) } else { (0, ta, ind(ta)[0]) };
+    let te = if ga <= 0.0 { a } else { locate(|tc| ind(tc)[i], a, ga, tm, gm[i]) };
+    Outcome::Event(te, unpack(&integ.dense(te), &st), EventKind::ALL[i])
 }
 
 /// One accepted integrator step of the current mode (`sys`: its right-hand side), cut at the
@@ -619,6 +835,11 @@ fn step_mode<I: Integrator<N>, S: OdeSystem<N>, const N: usize>(
     // due unless one of those is (the loop below would find none).
     let due = if stuck { !zeno_hold && (g1[1] < 0.0 || g1[2] < 0.0) } else { g1[0] < 0.0 || g1[3] < 0.0 };
     if !due {
+        if !stuck && p.compressible && integ.dense_is_accurate() {
+            if let Some((ta, tm)) = velocity_dip(&*integ, d.mode as f64, 0.01 * p.atol, t, t1) {
+                return Ok(dip_event(&*integ, p, d, u, st, t, ta, tm));
+            }
+        }
         return Ok(Outcome::Reached(t1, st1));
     }
     Ok(first_event(&*integ, p, d, u, st, t, t1, st1, &g1, zeno_hold))
@@ -1113,6 +1334,23 @@ impl Actuator {
                 }
                 let after = self.exprb.stats();
                 self.count(before, after);
+                // A sliding step whose velocity may have crossed zero inside it (see
+                // `velocity_keeps_sign`): RODAS integrates it again and locates the zero.
+                let r = match r {
+                    Ok(Outcome::Reached(t1, _))
+                        if self.disc.mode != 0
+                            && !velocity_keeps_sign(
+                                self.disc.mode as f64,
+                                0.01 * self.p.atol,
+                                &pack::<4>(&self.st),
+                                self.exprb.linearisation(),
+                                t1 - self.t,
+                            ) =>
+                    {
+                        Ok(Outcome::Redo(t1))
+                    }
+                    r => r,
+                };
                 match r {
                     // EXPRB32's error estimate did not let its step size settle (fast nonlinear
                     // dynamics, e.g. a velocity reversal at hundreds of m/s): RODAS, with its own
@@ -2070,6 +2308,46 @@ mod tests {
         let (o, f) = (a.outputs(), fine.outputs());
         assert!((o.x - f.x).abs() <= 1e-6 * f.x.abs() && (o.p1 - f.p1).abs() <= 1e-6 * f.p1.abs(), "{o:?}\n{f:?}");
         assert!(a.counters().steps < 30 * 100, "{:?}", a.counters());
+    }
+
+    /// Stick-slip at the oil-column frequency (issue 9, item 3): with a mean velocity far below
+    /// the speed where the friction law's slope delta - xi F0 e^(-xi v) turns positive, the
+    /// sliding piston's oscillation on the oil columns grows until the velocity reaches zero,
+    /// once per period. Every one of those zeros must be located at the default tolerances:
+    /// EXPRB32 (exact on the linear oscillation) stepped over hundreds of them with both ends of
+    /// its step sliding (`velocity_keeps_sign`), and RODAS over the shallow ones inside a step
+    /// (`velocity_dip`). The events per millisecond are those of a run at tolerances 100 times
+    /// tighter, and about two per period (a stick and a breakaway).
+    #[test]
+    fn stick_slip_at_the_oil_column_frequency_locates_every_cycle() {
+        // (M, A_p, R1 = R2, milliseconds): 842 kHz with deep dips, 26.6 kHz with dips of about
+        // the velocity's absolute tolerance.
+        for (m, a_p, r, ms) in [(1e-3, 1.0, 1e9, 2usize), (1.0, 1.0, 1e11, 8)] {
+            let p = Params { compressible: true, m, a_p, r1: r, r2: r, ..Params::default() };
+            let run = |rtol: f64, atol: f64| {
+                let mut a = Actuator::new(Params { rtol, atol, ..p }).unwrap();
+                a.max_seconds = f64::INFINITY;
+                let mut per_ms = Vec::new();
+                for k in 0..ms {
+                    a.set_inputs(Inputs { p_s: 6.9e4, ..Default::default() }, Inputs::default()).unwrap();
+                    let e0 = a.counters().events;
+                    a.advance((k + 1) as f64 * 1e-3).unwrap();
+                    per_ms.push(a.counters().events - e0);
+                }
+                per_ms
+            };
+            let (coarse, fine) = (run(1e-8, 1e-10), run(1e-10, 1e-12));
+            let r = p.resolve().unwrap();
+            let v = r.v_dead + 0.5 * r.a_p * r.stroke;
+            let f_oil = (r.beta_e * r.a_p * r.a_p * 2.0 / v / m).sqrt() / (2.0 * core::f64::consts::PI);
+            // From the third millisecond on the cycle is established (the first holds the start).
+            for k in 2.min(ms - 1)..ms {
+                let (c, f) = (coarse[k] as f64, fine[k] as f64);
+                assert!((c - f).abs() <= 0.02 * f + 2.0, "M = {m}: ms {k}: {coarse:?} against {fine:?}");
+                let periods = f_oil * 1e-3;
+                assert!(c >= 1.6 * periods && c <= 2.2 * periods, "M = {m}: ms {k}: {c} events, {periods} periods");
+            }
+        }
     }
 
     /// A huge call on the compressible model grows its steps to the target: a few hundred

@@ -198,10 +198,23 @@ pub fn phi_functions<const N: usize>(a: &SMatrix<f64, N, N>) -> [SMatrix<f64, N,
     unbalance([p0, p1, p2, p3], &d)
 }
 
+/// The linear problem y' = f0 + J (y - y0) + ft (t - t0) of a step from (t0, y0), and its exact
+/// solution at the step's end, U2 = y0 + h phi1(hJ) f0 + h^2 phi2(hJ) ft.
+#[derive(Clone, Copy, Debug)]
+pub struct Linearisation<const N: usize> {
+    pub f0: SVector<f64, N>,
+    pub jac: SMatrix<f64, N, N>,
+    pub ft: SVector<f64, N>,
+    pub u2: SVector<f64, N>,
+}
+
 /// The EXPRB32 integrator (see the module documentation).
 #[derive(Clone, Copy, Debug)]
 pub struct Exprb32<const N: usize> {
     core: StepCore<N>,
+    /// The last accepted step's linear problem: f, df/dy, df/dt at its start, and its exact
+    /// solution U2 at the step's end.
+    lin: Linearisation<N>,
 }
 
 impl<const N: usize> Exprb32<N> {
@@ -209,7 +222,15 @@ impl<const N: usize> Exprb32<N> {
 
     /// New integrator at t = 0, y = 0; call [`Integrator::reset`] before stepping.
     pub fn new(tol: Tolerances<N>) -> Self {
-        Exprb32 { core: StepCore::new(tol, 10.0) }
+        let z = SVector::zeros();
+        Exprb32 { core: StepCore::new(tol, 10.0), lin: Linearisation { f0: z, jac: SMatrix::zeros(), ft: z, u2: z } }
+    }
+
+    /// The linear problem the last accepted step solved exactly, for a caller that must know
+    /// more of the solution inside the step than its linear dense output gives. Zero before the
+    /// first step.
+    pub fn linearisation(&self) -> &Linearisation<N> {
+        &self.lin
     }
 }
 
@@ -250,6 +271,7 @@ impl<const N: usize> Integrator<N> for Exprb32<N> {
             if self.core.is_fixed() || err <= 1.0 {
                 self.core.propose(hs / fac, h, &trial, &attempts);
                 self.core.accept(&trial, y1);
+                self.lin = Linearisation { f0, jac, ft, u2 };
                 return Ok(());
             }
             self.core.reject(RejectCause::Error, &mut attempts)?;

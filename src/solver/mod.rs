@@ -219,6 +219,12 @@ pub trait Integrator<const N: usize> {
     fn dense_is_accurate(&self) -> bool {
         true
     }
+    /// A bound on how far component `i` of the dense output departs from the chord between the
+    /// ends of the last step (infinite when the method gives none): a caller looking for an
+    /// interior extremum of that component can skip a step where the bound rules it out.
+    fn dense_chord_bound(&self, _i: usize) -> f64 {
+        f64::INFINITY
+    }
     /// Cumulative work counters.
     fn stats(&self) -> Stats;
     /// The step size the integrator would try next (what `reset(.., keep_step_hint = true)` keeps);

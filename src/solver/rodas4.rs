@@ -361,6 +361,11 @@ where
         c.y_prev * s1 + (c.y + (self.cont[0] + self.cont[1] * s) * s1) * s
     }
 
+    /// y(s) - chord(s) = s (1 - s) (c2 + s c3) on 0 <= s <= 1: at most (|c2| + |c3|) / 4.
+    fn dense_chord_bound(&self, i: usize) -> f64 {
+        0.25 * (self.cont[0][i].abs() + self.cont[1][i].abs())
+    }
+
     integrator_core_methods!();
 }
 
@@ -385,6 +390,30 @@ mod tests {
                 assert_eq!(formula(err).to_bits(), r.fac2.to_bits(), "err {err:e}");
             }
             assert!(formula(bound / 0.999 * 1.001) > r.fac2);
+        }
+    }
+
+    /// The dense output stays within `dense_chord_bound` of the chord between a step's ends (steps
+    /// of the rotation, whose dense output is far from the chord).
+    #[test]
+    fn dense_output_stays_within_the_chord_bound() {
+        let mut r = Rodas4::<2>::new(tol(1e-6, 1e-8));
+        r.reset(0.0, &SVector::<f64, 2>::new(1.0, 0.0), false);
+        for _ in 0..20 {
+            r.step(&Rot, 10.0).unwrap();
+            let (t0, t1) = (r.t_prev(), r.t());
+            for i in 0..2 {
+                let bound = r.dense_chord_bound(i);
+                let (y0, y1) = (r.dense(t0)[i], r.dense(t1)[i]);
+                let worst = (1..100)
+                    .map(|k| {
+                        let u = k as f64 / 100.0;
+                        (r.dense(t0 + u * (t1 - t0))[i] - (y0 + u * (y1 - y0))).abs()
+                    })
+                    .fold(0.0, f64::max);
+                assert!(worst <= bound * (1.0 + 1e-12), "step {t0}..{t1}, y{i}: {worst} > {bound}");
+                assert!(worst > 0.0 && bound.is_finite(), "step {t0}..{t1}, y{i}: {worst}, {bound}");
+            }
         }
     }
 
