@@ -863,6 +863,26 @@ fn first_event<I: Integrator<N>, const N: usize>(
     g1: &[f64; N_INDICATORS],
     zeno_hold: bool,
 ) -> Outcome {
+    first_event_on(|tc| integ.dense(tc), integ.dense_is_accurate(), p, d, u, st, t, t1, st1, g1, zeno_hold)
+}
+
+/// [`first_event`] on the solution `dense` of the step (accurate enough to locate an event in,
+/// or else `Outcome::Redo`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn first_event_on<const N: usize>(
+    dense: impl Fn(f64) -> SVector<f64, N>,
+    accurate: bool,
+    p: &Resolved,
+    d: Discrete,
+    u: &InputTrack,
+    st: State,
+    t: f64,
+    t1: f64,
+    st1: State,
+    g1: &[f64; N_INDICATORS],
+    zeno_hold: bool,
+) -> Outcome {
     let stuck = d.mode == 0;
     let fix = |mut s: State| {
         if stuck {
@@ -878,14 +898,14 @@ fn first_event<I: Integrator<N>, const N: usize>(
             continue;
         }
         if g1[i] < 0.0 {
-            if !integ.dense_is_accurate() {
+            if !accurate {
                 return Outcome::Redo(t1);
             }
             let te = if g0[i] <= 0.0 {
                 t
             } else {
                 let g = |tc: f64| {
-                    let s = fix(unpack(&integ.dense(tc), &st));
+                    let s = fix(unpack(&dense(tc), &st));
                     indicators(p, &d, &s, &u.at(tc))[i]
                 };
                 locate(g, t, g0[i], t1, g1[i])
@@ -898,7 +918,7 @@ fn first_event<I: Integrator<N>, const N: usize>(
     match first {
         None => Outcome::Reached(t1, st1),
         Some((te, i)) => {
-            let s = if te == t1 { st1 } else { fix(unpack(&integ.dense(te), &st)) };
+            let s = if te == t1 { st1 } else { fix(unpack(&dense(te), &st)) };
             Outcome::Event(te, s, EventKind::ALL[i])
         }
     }
@@ -1255,7 +1275,22 @@ impl Actuator {
                 }
                 let after = self.rodas.stats();
                 self.count(before, after);
-                r
+                match r {
+                    // RODAS cannot integrate the window's first step: its step size collapsed to
+                    // the time resolution in a boundary layer that it would have to resolve to
+                    // pass its error test (the pressure of a chamber at V_dead relaxing within
+                    // 1e-13 s after an end-stop impact, a grazing breakaway). The window is an
+                    // EXPRB32 step, accepted by EXPRB32's own error estimate: locate the event
+                    // on its linear problem, which is exact on that layer (`linear_window`). The
+                    // rest of the call is EXPRB32's again.
+                    Err(StepError::StepSizeTooSmall { .. } | StepError::TooManyRejections { .. })
+                        if self.exprb.t_prev() == self.t && self.exprb.t() == rodas_until =>
+                    {
+                        rodas_until = f64::NEG_INFINITY;
+                        Ok(self.linear_window())
+                    }
+                    r => r,
+                }
             } else if rodas_call {
                 // Inputs held since an earlier call: RODAS with the step size proposed last (also
                 // after an event in this call; its dense output locates events).
@@ -1454,6 +1489,30 @@ impl Actuator {
         self.t = t_end;
         rep.events = self.counters.events.wrapping_sub(events_before);
         Ok(rep)
+    }
+
+    /// The last EXPRB32 step, from `exprb.t_prev()` to `exprb.t()`, cut at its earliest event,
+    /// located on the linear problem y' = f0 + J (y - y0) + ft (t - t0) that the step solves
+    /// exactly (its U2; `Linearisation::solution_at`, phi functions at each point of the search)
+    /// instead of on EXPRB32's linear dense output: where RODAS cannot integrate the step again
+    /// (see `integrate`). The step's end point is EXPRB32's (the indicators there decided that
+    /// an event is in the step); U2 differs from it by the step's error estimate, within the
+    /// tolerance. A step without an event at its end (a window ordered by `velocity_keeps_sign`)
+    /// is kept as EXPRB32 took it.
+    #[cold]
+    #[inline(never)]
+    fn linear_window(&self) -> Outcome {
+        let (t, t1) = (self.exprb.t_prev(), self.exprb.t());
+        let (y0, y1) = (self.exprb.dense(t), *self.exprb.y());
+        let lin = *self.exprb.linearisation();
+        let mut st1 = unpack(&y1, &self.st);
+        if self.disc.mode == 0 {
+            st1.x = self.st.x;
+            st1.v = 0.0;
+        }
+        let g1 = indicators(&self.p, &self.disc, &st1, &self.inputs.at(t1));
+        let dense = |tc: f64| if tc == t1 { y1 } else { lin.solution_at(&y0, tc - t) };
+        first_event_on(dense, true, &self.p, self.disc, &self.inputs, self.st, t, t1, st1, &g1, self.zeno_hold)
     }
 
     /// One step of the incompressible model with RODAS (stiff parameters, see `advance`).
@@ -2348,6 +2407,83 @@ mod tests {
                 assert!(c >= 1.6 * periods && c <= 2.2 * periods, "M = {m}: ms {k}: {c} events, {periods} periods");
             }
         }
+    }
+
+    /// A grazing breakaway from an end stop (random case 106 of tests/model_random_params.rs,
+    /// reached when every velocity zero inside a step is located): the piston hit the stop at
+    /// x = stroke/2 at 4.7 m/s, chamber 2 at V_dead = 4e-8 m^3 still holds the pressure of that
+    /// flow (35 kPa against a quasi-equilibrium near p_o = 18 kPa, time constant
+    /// V_dead R2 / beta_e = 3e-14 s), and the mode decided at the impact is a breakaway from the
+    /// stop (-1) that the relaxing pressure reverses at once. EXPRB32's first step ends with the
+    /// velocity against the mode; RODAS, asked to integrate that step again, cannot: its error
+    /// control needs steps below the time resolution in the boundary layer ("step size 6e-15 s
+    /// too small at t = 0.1545"). The event is located on EXPRB32's own linear problem instead
+    /// (`linear_window`): the call succeeds, with the piston at rest at the stop and the
+    /// pressure relaxed.
+    #[test]
+    fn grazing_breakaway_from_an_end_stop_at_v_dead_is_located() {
+        let params = Params {
+            m: 22.0125731238964,
+            a_p: 0.8852478529074682,
+            f0: 117.26586036747683,
+            xi: 1.6004911195362654,
+            delta: 439.7693281876191,
+            gamma: 0.3979493954913597,
+            r1: 17031.730637315653,
+            r2: 4093.9436212940573,
+            g_l: 1.620164752052953e-11,
+            k_o: 0.0,
+            c: 124.8140259720628,
+            friction_model: 1,
+            compressible: true,
+            end_stops: true,
+            beta_e: 5261089911.885763,
+            stroke: 0.10779155551522923,
+            v_dead: 3.956429733387e-8,
+            rtol: 8.9203837490696e-7,
+            atol: 8.9203837490696e-9,
+            ..Params::default()
+        };
+        let t0 = 0.1545027325822162;
+        let snap = Snapshot {
+            params,
+            t: t0,
+            state: State { x: 0.5 * params.stroke, v: 0.0, p1: 31303.08515659457, p2: 35035.87927483747 },
+            discrete: Discrete { mode: -1, stop: 0 },
+            inputs: InputTrack {
+                t0: 0.14500000000000002,
+                u: Inputs { p_s: 126277.38319227265, p_o: 19998.093034046302, f_ext: -115.92167431118914 },
+                du: Inputs { p_s: -2576899.191421267, p_o: -200497.09168699943, f_ext: 1540.1505411180303 },
+            },
+            hint: 0.0012078890574162599,
+            hint_after_change: 0.0005837479204646978,
+            zeno_streak: 0,
+            zeno_hold: false,
+            last_event_t: t0,
+            counters: Counters::default(),
+        };
+        let mut a = Actuator::new(params).unwrap();
+        a.restore(&snap).unwrap();
+        // The state is the one of a call interrupted at the impact: continue that call.
+        // (Failed with "step size 6.07e-15 s too small" before `linear_window`.)
+        a.advance(0.155).unwrap();
+        // The velocity zero is at the impact's instant (the velocity starts at zero and turns
+        // against the mode within the time resolution), where the mode decided from the
+        // unrelaxed pressures is the breakaway again: a burst at one instant, which the Zeno
+        // guard ends (the piston held at rest for the rest of the call).
+        let ev = a.events().events();
+        assert!(ev.len() >= 2 && ev.iter().all(|e| e.t == t0 && e.x == 0.5 * params.stroke), "{ev:?}");
+        assert!(ev[0].cause == EventCause::VelocityZero && ev[ev.len() - 1].cause == EventCause::Zeno, "{ev:?}");
+        let o = a.outputs();
+        assert_eq!((o.x, o.v, o.mode), (0.5 * params.stroke, 0.0, 0), "{o:?}");
+        // Chamber 2's pressure has relaxed: p2 = p_o + R2 q_L (q2 = the leakage at rest).
+        let p_o = snap.inputs.at(0.155).p_o;
+        assert!((o.p2 - (p_o + params.r2 * o.q2)).abs() < 1e-6 * p_o, "{o:?}, p_o {p_o}");
+        // The next call decides from rest: held at the stop by the stop's force.
+        a.advance(0.156).unwrap();
+        let o = a.outputs();
+        assert_eq!((o.x, o.v, o.mode, a.discrete().stop), (0.5 * params.stroke, 0.0, 0, 1), "{o:?}");
+        assert!(o.f_stop < 0.0, "{o:?}");
     }
 
     /// A huge call on the compressible model grows its steps to the target: a few hundred

@@ -208,6 +208,19 @@ pub struct Linearisation<const N: usize> {
     pub u2: SVector<f64, N>,
 }
 
+impl<const N: usize> Linearisation<N> {
+    /// The linear problem's exact solution at time `tau` after the step's start `y0`:
+    /// y0 + tau phi1(tau J) f0 + tau^2 phi2(tau J) ft (phi functions of tau J: one matrix
+    /// function per call). At the step's size h this is `u2` up to rounding.
+    pub fn solution_at(&self, y0: &SVector<f64, N>, tau: f64) -> SVector<f64, N> {
+        if tau == 0.0 {
+            return *y0;
+        }
+        let [_, p1, p2, _] = phi_functions(&(self.jac * tau));
+        y0 + p1 * self.f0 * tau + p2 * self.ft * min_to(tau * tau, f64::MAX)
+    }
+}
+
 /// The EXPRB32 integrator (see the module documentation).
 #[derive(Clone, Copy, Debug)]
 pub struct Exprb32<const N: usize> {
