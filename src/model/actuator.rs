@@ -644,10 +644,14 @@ fn velocity_keeps_sign(
     true
 }
 
-/// Whether s p(u) > 0 on [0, 1] for the cubic p with p(0) = a, p(1) = b, p'(0) = da, p'(1) = db.
+/// Whether s p(u) > 0 on (0, 1] for the cubic p with p(0) = a, p(1) = b, p'(0) = da,
+/// p'(1) = db, and at u = 0 too unless p starts at zero moving in the direction s (s da > 0: the
+/// first step after a breakaway, which starts at v = 0 with the acceleration of the new mode).
 fn hermite_keeps_sign(s: f64, a: f64, da: f64, b: f64, db: f64) -> bool {
     let (a, da, b, db) = (s * a, s * da, s * b, s * db);
-    if a.is_nan() || b.is_nan() || a <= 0.0 || b <= 0.0 {
+    // (NaN fails every comparison, so it is rejected.)
+    let ends_ok = (a > 0.0 || (a == 0.0 && da > 0.0)) && b > 0.0;
+    if !ends_ok {
         return false;
     }
     // p(u) = a + da u + c2 u^2 + c3 u^3.
@@ -2406,6 +2410,27 @@ mod tests {
                 let periods = f_oil * 1e-3;
                 assert!(c >= 1.6 * periods && c <= 2.2 * periods, "M = {m}: ms {k}: {c} events, {periods} periods");
             }
+        }
+    }
+
+    /// `hermite_keeps_sign` on cubics with known signs: a start at zero passes only when it moves
+    /// in the mode's direction and the cubic then stays on that side.
+    #[test]
+    fn hermite_keeps_sign_accepts_a_breakaway_start() {
+        for s in [1.0, -1.0] {
+            // p(u) = u (1 - u/2): zero at the start, increasing, positive on (0, 1].
+            assert!(hermite_keeps_sign(s, 0.0, s, s * 0.5, 0.0));
+            // Zero at the start without a slope, or against the direction: no certificate.
+            assert!(!hermite_keeps_sign(s, 0.0, 0.0, s * 0.5, 0.0));
+            assert!(!hermite_keeps_sign(s, 0.0, -s, s * 0.5, 0.0));
+            // Leaving zero in the direction but turning back below zero inside (p(u) = u -
+            // 6.5 u^2 + 6 u^3: p(0.5) = -0.375), and ending at zero.
+            assert!(!hermite_keeps_sign(s, 0.0, s, s * 0.5, s * 6.0));
+            assert!(!hermite_keeps_sign(s, 0.0, s, 0.0, 0.0));
+            // Positive ends with a dip through zero between them (p(u) = 1 - 6 u + 6 u^2).
+            assert!(!hermite_keeps_sign(s, s, -6.0 * s, s, 6.0 * s));
+            assert!(hermite_keeps_sign(s, s, -s, s, s));
+            assert!(!hermite_keeps_sign(s, f64::NAN, s, s, s) && !hermite_keeps_sign(s, 0.0, f64::NAN, s, s));
         }
     }
 
