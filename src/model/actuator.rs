@@ -1280,18 +1280,25 @@ impl Actuator {
                 let after = self.rodas.stats();
                 self.count(before, after);
                 match r {
-                    // RODAS cannot integrate the window's first step: its step size collapsed to
-                    // the time resolution in a boundary layer that it would have to resolve to
-                    // pass its error test (the pressure of a chamber at V_dead relaxing within
-                    // 1e-13 s after an end-stop impact, a grazing breakaway). The window is an
-                    // EXPRB32 step, accepted by EXPRB32's own error estimate: locate the event
-                    // on its linear problem, which is exact on that layer (`linear_window`). The
-                    // rest of the call is EXPRB32's again.
+                    // RODAS cannot go on in a window that is an EXPRB32 step (accepted by
+                    // EXPRB32's own error estimate) with an event or without a certificate: its
+                    // step size collapsed to the time resolution in a boundary layer that it would
+                    // have to resolve to pass its error test (the pressure of a chamber at V_dead
+                    // relaxing within 1e-13 s after an end-stop impact). At the window's start,
+                    // the event is located on EXPRB32's linear problem, which is exact on that
+                    // layer (`linear_window`); after an event inside the window, EXPRB32 steps
+                    // again from there. Either way the window ends: the rest of the call is
+                    // EXPRB32's again. (Each hand-back follows progress: an EXPRB32 step ends
+                    // at the window's start only if RODAS did not move.)
                     Err(StepError::StepSizeTooSmall { .. } | StepError::TooManyRejections { .. })
-                        if self.exprb.t_prev() == self.t && self.exprb.t() == rodas_until =>
+                        if self.exprb.t() == rodas_until && self.exprb.t_prev() <= self.t =>
                     {
                         rodas_until = f64::NEG_INFINITY;
-                        Ok(self.linear_window())
+                        Ok(if self.exprb.t_prev() == self.t {
+                            self.linear_window()
+                        } else {
+                            Outcome::Reached(self.t, self.st)
+                        })
                     }
                     r => r,
                 }
@@ -2509,6 +2516,71 @@ mod tests {
         let o = a.outputs();
         assert_eq!((o.x, o.v, o.mode, a.discrete().stop), (0.5 * params.stroke, 0.0, 0, 1), "{o:?}");
         assert!(o.f_stop < 0.0, "{o:?}");
+    }
+
+    /// An end-stop impact inside a RODAS window (an EXPRB32 step with the impact in it,
+    /// integrated again), V_dead = 1.2e-8 m^3 (a random set of the kind of
+    /// `grazing_breakaway_from_an_end_stop_at_v_dead_is_located`, found with other seeds of
+    /// tests/model_random_params.rs): after the impact located by RODAS, the rest of the window
+    /// starts in chamber 2's pressure layer, which RODAS cannot integrate (its step size fell to
+    /// 7.5e-15 s). EXPRB32 steps again from the impact: the piston reverses, slides back onto
+    /// the stop within 7e-9 s and stays there.
+    #[test]
+    fn end_stop_impact_inside_a_rodas_window_continues_with_exprb32() {
+        let params = Params {
+            m: 0.008559086800620624,
+            a_p: 0.0008813269120377731,
+            f0: 1.3338978876000875,
+            xi: 0.5541837037019781,
+            delta: 28.416662543089537,
+            gamma: -0.14795901431387842,
+            r1: 22396154.495666098,
+            r2: 3568.8350037524538,
+            g_l: 1.5275127048845647e-10,
+            k_o: 0.0,
+            c: 0.0,
+            friction_model: 5,
+            compressible: true,
+            end_stops: true,
+            beta_e: 2246712318.992273,
+            stroke: 0.05164099020007934,
+            v_dead: 1.1649500051836646e-8,
+            rtol: 2.657599963984684e-9,
+            atol: 2.657599963984684e-11,
+            ..Params::default()
+        };
+        let snap = Snapshot {
+            params,
+            t: 0.002,
+            state: State {
+                x: 0.009292121163842712,
+                v: 18.391904836070864,
+                p1: -231789.84195094527,
+                p2: 1989.7650704661041,
+            },
+            discrete: Discrete { mode: 1, stop: 0 },
+            inputs: InputTrack {
+                t0: 0.0,
+                u: Inputs { p_s: 141139.02450520283, p_o: 1910.890201785269, f_ext: 240.9064609097137 },
+                du: Inputs { p_s: -5352545.187817211, p_o: 10577.032083352564, f_ext: -1937.898751655979 },
+            },
+            hint: 1.7263942091296922e-5,
+            hint_after_change: 5.230100731591923e-10,
+            zeno_streak: 0,
+            zeno_hold: false,
+            last_event_t: f64::NEG_INFINITY,
+            counters: Counters::default(),
+        };
+        let mut a = Actuator::new(params).unwrap();
+        a.restore(&snap).unwrap();
+        // (Failed with "step size 7.5e-15 s too small at t = 0.0029016" before the hand-back.)
+        a.advance(0.003).unwrap();
+        let causes: Vec<_> = a.events().events().iter().map(|e| e.cause).collect();
+        assert_eq!(causes, [EventCause::EndStop, EventCause::VelocityZero, EventCause::EndStop], "{:?}", a.events());
+        let ev = a.events().events();
+        assert!(ev[2].t - ev[0].t < 1e-8 && ev[2].t > ev[0].t, "{ev:?}");
+        let o = a.outputs();
+        assert_eq!((o.x, o.v, o.mode, a.discrete().stop), (0.5 * params.stroke, 0.0, 0, 1), "{o:?}");
     }
 
     /// A huge call on the compressible model grows its steps to the target: a few hundred
