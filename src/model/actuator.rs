@@ -2496,8 +2496,10 @@ mod tests {
         };
         let mut a = Actuator::new(params).unwrap();
         a.restore(&snap).unwrap();
-        // The state is the one of a call interrupted at the impact: continue that call.
-        // (Failed with "step size 6.07e-15 s too small" before `linear_window`.)
+        // A call from the state just after the impact: its decision from rest at the start is
+        // the impact's, the breakaway (-1) under the unrelaxed pressures, so it takes the path
+        // of the original call. (Failed with "step size 6.07e-15 s too small" before
+        // `linear_window`.)
         a.advance(0.155).unwrap();
         // The velocity zero is at the impact's instant (the velocity starts at zero and turns
         // against the mode within the time resolution), where the mode decided from the
