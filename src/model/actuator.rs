@@ -2447,11 +2447,12 @@ mod tests {
     /// flow (35 kPa against a quasi-equilibrium near p_o = 18 kPa, time constant
     /// V_dead R2 / beta_e = 3e-14 s), and the mode decided at the impact is a breakaway from the
     /// stop (-1) that the relaxing pressure reverses at once. EXPRB32's first step ends with the
-    /// velocity against the mode; RODAS, asked to integrate that step again, cannot: its error
+    /// velocity against the mode; RODAS, asked to integrate that step again, could not: its error
     /// control needs steps below the time resolution in the boundary layer ("step size 6e-15 s
-    /// too small at t = 0.1545"). The event is located on EXPRB32's own linear problem instead
-    /// (`linear_window`): the call succeeds, with the piston at rest at the stop and the
-    /// pressure relaxed.
+    /// too small at t = 0.1545"). Either remedy passes it: the event located on EXPRB32's linear
+    /// problem (`linear_window`), or RODAS's search from above across the layer (which main
+    /// gained meanwhile, and which takes it first): the call succeeds, with the piston at rest at
+    /// the stop and the pressure relaxed.
     #[test]
     fn grazing_breakaway_from_an_end_stop_at_v_dead_is_located() {
         let params = Params {
@@ -2499,7 +2500,7 @@ mod tests {
         // A call from the state just after the impact: its decision from rest at the start is
         // the impact's, the breakaway (-1) under the unrelaxed pressures, so it takes the path
         // of the original call. (Failed with "step size 6.07e-15 s too small" before
-        // `linear_window`.)
+        // `linear_window` and RODAS's search from above; either alone passes.)
         a.advance(0.155).unwrap();
         // The velocity zero is at the impact's instant (the velocity starts at zero and turns
         // against the mode within the time resolution), where the mode decided from the
@@ -2524,9 +2525,10 @@ mod tests {
     /// integrated again), V_dead = 1.2e-8 m^3 (a random set of the kind of
     /// `grazing_breakaway_from_an_end_stop_at_v_dead_is_located`, found with other seeds of
     /// tests/model_random_params.rs): after the impact located by RODAS, the rest of the window
-    /// starts in chamber 2's pressure layer, which RODAS cannot integrate (its step size fell to
-    /// 7.5e-15 s). EXPRB32 steps again from the impact: the piston reverses, slides back onto
-    /// the stop within 7e-9 s and stays there.
+    /// starts in chamber 2's pressure layer, which RODAS's error control could not integrate (its
+    /// step size fell to 7.5e-15 s). Either EXPRB32 steps again from the impact (the hand-back) or
+    /// RODAS's search from above crosses the layer (it does first here): the piston reverses,
+    /// slides back onto the stop within 1e-8 s and stays there.
     #[test]
     fn end_stop_impact_inside_a_rodas_window_continues_with_exprb32() {
         let params = Params {
@@ -2575,7 +2577,8 @@ mod tests {
         };
         let mut a = Actuator::new(params).unwrap();
         a.restore(&snap).unwrap();
-        // (Failed with "step size 7.5e-15 s too small at t = 0.0029016" before the hand-back.)
+        // (Failed with "step size 7.5e-15 s too small at t = 0.0029016" before the hand-back and
+        // RODAS's search from above; either alone passes.)
         a.advance(0.003).unwrap();
         let causes: Vec<_> = a.events().events().iter().map(|e| e.cause).collect();
         assert_eq!(causes, [EventCause::EndStop, EventCause::VelocityZero, EventCause::EndStop], "{:?}", a.events());
@@ -2583,6 +2586,69 @@ mod tests {
         assert!(ev[2].t - ev[0].t < 1e-8 && ev[2].t > ev[0].t, "{ev:?}");
         let o = a.outputs();
         assert_eq!((o.x, o.v, o.mode, a.discrete().stop), (0.5 * params.stroke, 0.0, 0, 1), "{o:?}");
+    }
+
+    /// A breakaway from an end stop inside a pressure layer that no RODAS step can cross (a random
+    /// set of 100 further seeds of tests/model_random_params.rs): stuck at x = -stroke/2 with
+    /// chamber 1 at V_dead = 1.7e-8 m^3 under p1 = -170 kPa, the supply jumps to 80 kPa; p1
+    /// relaxes with V_dead R1 / beta_e = 7.6e-14 s, and the net force passes the static limit
+    /// within 1e-13 s. EXPRB32's step ends past the breakaway; RODAS, asked to integrate it again,
+    /// fails even with its search from above. The breakaway is located on EXPRB32's linear problem
+    /// (`linear_window`), inside the layer.
+    #[test]
+    fn breakaway_inside_a_pressure_layer_is_located_on_exprb32s_linear_problem() {
+        let params = Params {
+            m: 12.434593435465752,
+            a_p: 0.05398490447540698,
+            f0: 3.1161741904324782,
+            xi: 0.4691685441906165,
+            delta: 34.08145110875462,
+            gamma: -0.09152661780302417,
+            r1: 13530.877122183796,
+            r2: 67857.23597621058,
+            g_l: 6.725639922454754e-10,
+            k_o: 64.34092944943218,
+            c: 0.0,
+            friction_model: 2,
+            compressible: true,
+            end_stops: true,
+            beta_e: 3081799573.977695,
+            stroke: 0.42997618936195725,
+            v_dead: 1.737809716989389e-8,
+            x0: 0.17300349583593674,
+            p1_0: 22135.29773405184,
+            p2_0: 71943.92884674303,
+            rtol: 1.7935598727447843e-8,
+            atol: 1.7935598727447844e-10,
+            ..Params::default()
+        };
+        let t0 = 0.202;
+        let snap = Snapshot {
+            params,
+            t: t0,
+            state: State { x: -0.21498809468097863, v: 0.0, p1: -169875.4041658767, p2: 5450.165936467901 },
+            discrete: Discrete { mode: 0, stop: -1 },
+            inputs: InputTrack {
+                t0,
+                u: Inputs { p_s: 80337.30664040404, p_o: 11557.973022848399, f_ext: 10.251094362050651 },
+                du: Inputs::default(),
+            },
+            hint: 0.006028428540206617,
+            hint_after_change: 6.028428540206618e-7,
+            zeno_streak: 0,
+            zeno_hold: false,
+            last_event_t: 0.16514529549043908,
+            counters: Counters::default(),
+        };
+        let mut a = Actuator::new(params).unwrap();
+        a.restore(&snap).unwrap();
+        // (Fails with "step size ... too small" without `linear_window`.)
+        a.advance(0.203).unwrap();
+        let ev = a.events().events();
+        assert!(ev.len() == 1 && ev[0].cause == EventCause::BreakawayForward, "{ev:?}");
+        assert!(ev[0].t > t0 && ev[0].t - t0 < 1e-12, "{ev:?}");
+        let o = a.outputs();
+        assert!(o.mode == 1 && o.v > 0.1 && o.x > snap.state.x, "{o:?}");
     }
 
     /// A huge call on the compressible model grows its steps to the target: a few hundred
