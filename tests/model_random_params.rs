@@ -78,8 +78,33 @@ fn random_inputs(r: &mut Rng) -> Inputs {
     Inputs { p_s: r.uniform(-2e5, 2e5), p_o: r.uniform(0.0, 2e4), f_ext: r.uniform(-300.0, 300.0) }
 }
 
+/// The seeds to run: `MODEL_RANDOM_SEEDS` ("3", "1-100" or "1,5,9"), else seed 0 alone (the
+/// committed cases). Other seeds are for probes, for example
+/// `MODEL_RANDOM_SEEDS=1-100 cargo test --release --test model_random_params` (15,000 more sets).
+fn seeds() -> Vec<u64> {
+    let Ok(spec) = std::env::var("MODEL_RANDOM_SEEDS") else { return vec![0] };
+    let mut out = Vec::new();
+    for part in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let bad = || panic!("MODEL_RANDOM_SEEDS: {part:?} is not a seed or a range a-b");
+        match part.split_once('-') {
+            Some((a, b)) => {
+                out.extend(a.parse::<u64>().unwrap_or_else(|_| bad())..=b.parse::<u64>().unwrap_or_else(|_| bad()))
+            }
+            None => out.push(part.parse().unwrap_or_else(|_| bad())),
+        }
+    }
+    out
+}
+
 #[test]
 fn random_valid_parameters_and_inputs() {
+    for seed in seeds() {
+        eprintln!("seed {seed}");
+        run_seed(seed);
+    }
+}
+
+fn run_seed(seed: u64) {
     const CASES: usize = 150;
     const H: f64 = 1e-3;
     const STEPS: usize = 250;
@@ -89,7 +114,8 @@ fn random_valid_parameters_and_inputs() {
     // ends there, to keep the test fast in debug builds (its samples so far are checked).
     const CASE_STEPS: u64 = 20_000;
     let mut long = 0usize;
-    let mut r = Rng(0x9e37_79b9_7f4a_7c15);
+    // Seed 0 is the committed stream; others are mixed in so that nearby seeds differ.
+    let mut r = Rng(0x9e37_79b9_7f4a_7c15 ^ seed.wrapping_mul(0x2545_f491_4f6c_dd1d));
     let mut capped = Vec::new();
     let (mut events, mut stuck_samples, mut stop_samples, mut diverging) = (0u64, 0usize, 0usize, 0usize);
     for case in 0..CASES {
@@ -170,7 +196,7 @@ fn random_valid_parameters_and_inputs() {
             }
         }
     }
-    println!("{CASES} cases ({diverging} flagged as diverging, {} stopped at the step cap: {capped:?}, {long} ended after {CASE_STEPS} steps): {events} events, {stuck_samples} stuck samples, {stop_samples} samples at a stop", capped.len());
+    println!("seed {seed}: {CASES} cases ({diverging} flagged as diverging, {} stopped at the step cap: {capped:?}, {long} ended after {CASE_STEPS} steps): {events} events, {stuck_samples} stuck samples, {stop_samples} samples at a stop", capped.len());
     // Only physics that needs more than 2e7 steps per second (a fast, weakly damped oscillation
     // with stick-slip at every half period, at rtol down to 1e-9) reaches the cap.
     assert!(capped.len() <= 2, "{capped:?}");
