@@ -2299,10 +2299,16 @@ mod tests {
     /// at the end of the call, x = v_inf t + (v0 - v_inf) tau1.
     #[test]
     fn velocity_layer_below_the_time_resolution_is_crossed() {
-        let base =
-            Params { friction_model: 6, m: 0.01, g_l: 0.0, f0: 0.0, a_p: 0.5, end_stops: false, ..Params::default() };
+        // tau1 = 3e-14 s: the error estimate drives the step below 1e-14 s; 8e-16 s: already the
+        // automatic first step is below it.
+        for (m, tau) in [(0.01, 3e-14), (0.001, 8e-16)] {
+            velocity_layer(m, tau);
+        }
+    }
+
+    fn velocity_layer(m: f64, tau: f64) {
+        let base = Params { friction_model: 6, m, g_l: 0.0, f0: 0.0, a_p: 0.5, end_stops: false, ..Params::default() };
         let mu = base.a_p * (1.0 - base.gamma);
-        let tau = 3e-14;
         let d = base.m / tau;
         let r = (d - base.delta) / (mu * 2.0 * base.a_p);
         let p = Params { r1: r, r2: r, v0: 0.05, ..base };
@@ -2313,7 +2319,7 @@ mod tests {
         a.set_inputs(Inputs { p_s, ..Default::default() }, Inputs::default()).unwrap();
         for k in 1..=20 {
             let t = k as f64 * 1e-3;
-            a.advance(t).unwrap_or_else(|e| panic!("t = {t}: {e}"));
+            a.advance(t).unwrap_or_else(|e| panic!("tau1 {tau}, t = {t}: {e}"));
             let o = a.outputs();
             let x = v_inf * t + (p.v0 - v_inf) * tau;
             // v to atol (the layer's residue after the L-stable step), x to 1e-9 (its jump is 1.5e-15 m).

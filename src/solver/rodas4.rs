@@ -255,13 +255,16 @@ where
         loop {
             let trial = match self.core.trial(h, t_max, &attempts) {
                 Ok(trial) => trial,
-                // The error estimate drove the step below the time resolution: a stiff transient
+                // The error estimate drove the step (or the automatic first step estimate put it)
+                // below the time resolution: a stiff transient
                 // faster than that (a velocity layer of tau = M/(A_p^2 R) ~ 1e-14 s, say), whose
                 // estimate is large for every step near its time constant. L-stable, RODAS damps
                 // such a layer in one step much longer than it, where its estimate is small
                 // again: search once more from above, from the whole window down, before giving
                 // up. (Only where the step would fail otherwise: nothing else changes.)
-                Err(StepError::StepSizeTooSmall { .. }) if !from_above && attempts.cause == RejectCause::Error => {
+                Err(StepError::StepSizeTooSmall { .. })
+                    if !from_above && matches!(attempts.cause, RejectCause::Error | RejectCause::None) =>
+                {
                     from_above = true;
                     attempts = Attempts::new();
                     h = t_max - t;
