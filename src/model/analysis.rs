@@ -101,7 +101,7 @@ struct Growth {
 /// for the chamber volumes' dependence on x: its Jacobian about a steady slide (net chamber flows
 /// zero) at a position x decides whether the motion grows. Checked at mid-stroke and at 40 % of the
 /// half stroke either side (the oil columns stiffen towards the ends); `None` if every eigenvalue
-/// there has a real part <= 0 (to rounding, relative to the fastest mode).
+/// there has a real part <= 0 (to rounding: 1e-9 of the mode's modulus, and at least 1e-6/s).
 fn compressible_growth(p: &Resolved) -> Option<Growth> {
     use super::physics::{jacobian, Discrete, Inputs, State};
     use nalgebra::linalg::balancing::balance_parlett_reinsch;
@@ -125,13 +125,13 @@ fn compressible_growth(p: &Resolved) -> Option<Growth> {
         balance_parlett_reinsch(&mut m);
         let Some(schur) = Schur::try_new(m, f64::EPSILON, 1000) else { continue };
         let eig = schur.complex_eigenvalues();
-        let scale = eig.iter().map(|e| e.norm()).fold(0.0, f64::max);
         for e in eig.iter() {
-            // Growth beyond the rounding of the balanced eigenvalues: 100 ulp of the fastest
-            // mode, and 1e-9 of the mode's own modulus. (Balanced, the slow pair of a
-            // 4.6e10/s oil column agreed at the three positions to 1e-14/s; unbalanced it was
-            // off by 0.03/s, 30 times its growth.)
-            if e.re > 1e-14 * scale + 1e-9 * e.norm() && worst.is_none_or(|w| e.re > w.rate) {
+            // Growth beyond the rounding of the balanced eigenvalues, 1e-9 of the mode's own
+            // modulus (balanced, the slow pair next to a 4.6e10/s oil column agreed at the three
+            // positions to 1e-14/s, and a slow real mode next to 7.4e12/s to 1e-10 relative;
+            // unbalanced they were off by 0.03/s, 30 times their growth), and at least 1e-6/s
+            // (an e-folding time of 12 days: no growth a simulation sees).
+            if e.re > 1e-9 * e.norm() + 1e-6 && worst.is_none_or(|w| e.re > w.rate) {
                 worst = Some(Growth { x, rate: e.re, frequency: e.im.abs() / (2.0 * core::f64::consts::PI) });
             }
         }
@@ -231,6 +231,31 @@ mod tests {
         let g = compressible_growth(&slow).expect("the slow growth");
         let expected = -l.d / (2.0 * slow.m);
         assert!((g.rate - expected).abs() < 0.02 * expected && g.frequency > 0.3, "{g:?}, expected {expected}");
+        // Without a spring: a neutral mode (x) at exactly 0 and a real one growing at D/M =
+        // 0.0061/s, next to an oil column of 7.4e12/s (R2 = 1.1e12, V_dead = 2.9e-8 m^3).
+        let aperiodic = Params {
+            m: 362.67,
+            a_p: 2.737e-6,
+            f0: 3.112,
+            xi: 6.7566,
+            delta: 16.656,
+            gamma: 0.04422,
+            r1: 1160.2,
+            r2: 1.14533e12,
+            g_l: 1.0536e-11,
+            k_o: 0.0,
+            c: 1.52,
+            end_stops: true,
+            beta_e: Params::default().beta_e,
+            stroke: 0.3,
+            v_dead: 2.8558e-8,
+            ..base
+        }
+        .resolve()
+        .unwrap();
+        let l = linear(&aperiodic);
+        let g = compressible_growth(&aperiodic).expect("the aperiodic growth");
+        assert!(l.d < 0.0 && (g.rate + l.d / aperiodic.m).abs() < 0.02 * g.rate && g.frequency == 0.0, "{g:?} {l:?}");
         // The same next to an oil column of 4.6e10/s (stiff oil, small dead volume): D = -20.9
         // N s/m, growth 0.00122/s.
         let slower = Params {
