@@ -122,6 +122,9 @@ fn run_seed(seed: u64) {
         let p = random_params(&mut r);
         let mut a = Actuator::new(p).unwrap_or_else(|e| panic!("case {case}: {e}\n{p:?}"));
         a.max_steps = MAX_STEPS;
+        // The step cap bounds each call; no wall-clock limit, so that the verdict does not depend
+        // on the machine's speed or load (a debug build, or a loaded machine, hit 0.5 s).
+        a.max_seconds = f64::INFINITY;
         if p.friction_model == 3 && (a.linear().d < 0.0 || a.divergence_warning().is_some()) {
             // Negative damping with the linearized law: the velocity really grows without bound
             // (and the integration ends on overflow); the model says so instead. Incompressible:
