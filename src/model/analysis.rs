@@ -206,83 +206,87 @@ mod tests {
         assert!(!divergence_warning(&Params { r2: 4.41e5, ..q }.resolve().unwrap()).unwrap().contains("oscillating"));
         // A heavy piston with a tiny area (random parameters found it): D = -25.6 N s/m, so the
         // mechanical pair grows at -D/(2M) = 0.0045/s, next to an oil-column mode of 2.5e7/s.
-        let slow = Params {
-            m: 2888.4,
-            a_p: 1.2665e-6,
-            f0: 124.55,
-            xi: 0.27412,
-            delta: 8.295,
-            gamma: 0.2806,
-            r1: 7.599e6,
-            r2: 1.1234e11,
-            g_l: 0.0,
-            k_o: 13995.0,
-            c: 0.0,
-            end_stops: true,
-            beta_e: 6.108e7,
-            stroke: 0.4153,
-            v_dead: 6.2e-8,
-            ..base
-        }
-        .resolve()
-        .unwrap();
-        let l = linear(&slow);
-        assert!(l.d < 0.0, "{l:?}");
-        let g = compressible_growth(&slow).expect("the slow growth");
-        let expected = -l.d / (2.0 * slow.m);
-        assert!((g.rate - expected).abs() < 0.02 * expected && g.frequency > 0.3, "{g:?}, expected {expected}");
+        assert_slow_growth(
+            Params {
+                m: 2888.4,
+                a_p: 1.2665e-6,
+                f0: 124.55,
+                xi: 0.27412,
+                delta: 8.295,
+                gamma: 0.2806,
+                r1: 7.599e6,
+                r2: 1.1234e11,
+                g_l: 0.0,
+                k_o: 13995.0,
+                c: 0.0,
+                end_stops: true,
+                beta_e: 6.108e7,
+                stroke: 0.4153,
+                v_dead: 6.2e-8,
+                ..base
+            },
+            Some(0.3),
+        );
         // Without a spring: a neutral mode (x) at exactly 0 and a real one growing at D/M =
         // 0.0061/s, next to an oil column of 7.4e12/s (R2 = 1.1e12, V_dead = 2.9e-8 m^3).
-        let aperiodic = Params {
-            m: 362.67,
-            a_p: 2.737e-6,
-            f0: 3.112,
-            xi: 6.7566,
-            delta: 16.656,
-            gamma: 0.04422,
-            r1: 1160.2,
-            r2: 1.14533e12,
-            g_l: 1.0536e-11,
-            k_o: 0.0,
-            c: 1.52,
-            end_stops: true,
-            beta_e: Params::default().beta_e,
-            stroke: 0.3,
-            v_dead: 2.8558e-8,
-            ..base
-        }
-        .resolve()
-        .unwrap();
-        let l = linear(&aperiodic);
-        let g = compressible_growth(&aperiodic).expect("the aperiodic growth");
-        assert!(l.d < 0.0 && (g.rate + l.d / aperiodic.m).abs() < 0.02 * g.rate && g.frequency == 0.0, "{g:?} {l:?}");
+        assert_slow_growth(
+            Params {
+                m: 362.67,
+                a_p: 2.737e-6,
+                f0: 3.112,
+                xi: 6.7566,
+                delta: 16.656,
+                gamma: 0.04422,
+                r1: 1160.2,
+                r2: 1.14533e12,
+                g_l: 1.0536e-11,
+                k_o: 0.0,
+                c: 1.52,
+                end_stops: true,
+                beta_e: Params::default().beta_e,
+                stroke: 0.3,
+                v_dead: 2.8558e-8,
+                ..base
+            },
+            None,
+        );
         // The same next to an oil column of 4.6e10/s (stiff oil, small dead volume): D = -20.9
         // N s/m, growth 0.00122/s.
-        let slower = Params {
-            m: 8560.2,
-            a_p: 6.822e-5,
-            f0: 97.052,
-            xi: 0.48266,
-            delta: 1.1517,
-            gamma: 0.02213,
-            r1: 1.9115e9,
-            r2: 9881.3,
-            g_l: 1.2812e-10,
-            k_o: 568729.0,
-            c: 17.822,
-            end_stops: true,
-            beta_e: 3.5616e9,
-            stroke: 0.37557,
-            v_dead: 9.3176e-8,
-            ..base
-        }
-        .resolve()
-        .unwrap();
-        let l = linear(&slower);
+        assert_slow_growth(
+            Params {
+                m: 8560.2,
+                a_p: 6.822e-5,
+                f0: 97.052,
+                xi: 0.48266,
+                delta: 1.1517,
+                gamma: 0.02213,
+                r1: 1.9115e9,
+                r2: 9881.3,
+                g_l: 1.2812e-10,
+                k_o: 568729.0,
+                c: 17.822,
+                end_stops: true,
+                beta_e: 3.5616e9,
+                stroke: 0.37557,
+                v_dead: 9.3176e-8,
+                ..base
+            },
+            Some(1.0),
+        );
+    }
+
+    /// A set with D < 0 whose slow mode grows: a pair at -D/(2M) oscillating above `min_hz`, or
+    /// (None: no spring) a real mode at -D/M; the growth found to 2 %.
+    fn assert_slow_growth(p: Params, min_hz: Option<f64>) {
+        let r = p.resolve().unwrap();
+        let l = linear(&r);
         assert!(l.d < 0.0, "{l:?}");
-        let g = compressible_growth(&slower).expect("the slow growth");
-        let expected = -l.d / (2.0 * slower.m);
-        assert!((g.rate - expected).abs() < 0.02 * expected && g.frequency > 1.0, "{g:?}, expected {expected}");
+        let g = compressible_growth(&r).expect("a growing mode");
+        let (expected, frequency_ok) = match min_hz {
+            Some(f) => (-l.d / (2.0 * r.m), g.frequency > f),
+            None => (-l.d / r.m, g.frequency == 0.0),
+        };
+        assert!((g.rate - expected).abs() < 0.02 * expected && frequency_ok, "{g:?}, expected {expected}, {l:?}");
     }
 
     #[test]
