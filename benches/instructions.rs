@@ -4,7 +4,8 @@
 //!
 //! `instructions <scenario> <steps>` runs `steps` communication steps of 1 ms of one scenario;
 //! `instructions <scenario> <steps> --counters` runs the same natively and prints the integrator
-//! work (`steps=<accepted steps> rhs=<right-hand sides>`) of the whole run;
+//! work of the whole run (`steps=<accepted steps> rhs=<right-hand sides> events=<discrete
+//! transitions> sliding=<communication steps that end sliding>`);
 //! `instructions --list` prints the scenario names.
 //!
 //! Scenarios:
@@ -157,7 +158,23 @@ fn run_fmi(compressible: bool, kind: &str, n: usize) {
     }
 }
 
-fn run_model(compressible: bool, kind: &str, n: usize) -> (u64, u64) {
+/// The integrator work of a run (`--counters`): accepted steps, right-hand sides, discrete
+/// transitions, and the communication steps that end with the piston sliding.
+struct Work {
+    steps: u64,
+    rhs: u64,
+    events: u64,
+    sliding: u64,
+}
+
+impl Work {
+    /// A bare integrator's run: it slides at every step and has no events.
+    fn bare((steps, rhs): (u64, u64), n: usize) -> Self {
+        Work { steps, rhs, events: 0, sliding: n as u64 }
+    }
+}
+
+fn run_model(compressible: bool, kind: &str, n: usize) {
     let mut a = Actuator::new(Params { compressible, ..Params::default() }).unwrap();
     let mut supply = Supply::new(kind);
     for k in 0..n {
@@ -166,8 +183,22 @@ fn run_model(compressible: bool, kind: &str, n: usize) -> (u64, u64) {
         a.advance(t + H).unwrap();
     }
     black_box(a.state());
+}
+
+/// `run_model`'s loop natively, with its work counted (the mode after each step too, which the
+/// measured loop does not look at).
+fn work_model(compressible: bool, kind: &str, n: usize) -> Work {
+    let mut a = Actuator::new(Params { compressible, ..Params::default() }).unwrap();
+    let mut supply = Supply::new(kind);
+    let mut sliding = 0;
+    for k in 0..n {
+        let t = k as f64 * H;
+        a.set_inputs(Inputs { p_s: supply.next(), p_o: 0.0, f_ext: 0.0 }, Inputs::default()).unwrap();
+        a.advance(t + H).unwrap();
+        sliding += (a.discrete().mode != 0) as u64;
+    }
     let c = a.counters();
-    (c.steps, c.rhs_evals)
+    Work { steps: c.steps, rhs: c.rhs_evals, events: c.events, sliding }
 }
 
 // ---- the bare DOPRI5 on the incompressible sliding equations ----
@@ -394,16 +425,28 @@ fn run_bare_rodas(n: usize) -> (u64, u64) {
     (s.accepted, s.rhs_evals)
 }
 
-fn run(scenario: &str, n: usize) -> Option<(u64, u64)> {
+fn run(scenario: &str, n: usize) {
     let parts: Vec<&str> = scenario.split('/').collect();
     match parts.as_slice() {
-        ["fmi", model, kind] => {
-            run_fmi(*model == "compressible", kind, n);
-            None
+        ["fmi", model, kind] => run_fmi(*model == "compressible", kind, n),
+        ["model", model, kind] => run_model(*model == "compressible", kind, n),
+        ["bare", "dopri5"] => {
+            black_box(run_bare_dopri(n));
         }
-        ["model", model, kind] => Some(run_model(*model == "compressible", kind, n)),
-        ["bare", "dopri5"] => Some(run_bare_dopri(n)),
-        ["bare", "rodas"] => Some(run_bare_rodas(n)),
+        ["bare", "rodas"] => {
+            black_box(run_bare_rodas(n));
+        }
+        _ => panic!("unknown scenario {scenario} (see --list)"),
+    }
+}
+
+/// The work of `run(scenario, n)`; the FMI scenarios do the model's work.
+fn work(scenario: &str, n: usize) -> Work {
+    let parts: Vec<&str> = scenario.split('/').collect();
+    match parts.as_slice() {
+        ["fmi" | "model", model, kind] => work_model(*model == "compressible", kind, n),
+        ["bare", "dopri5"] => Work::bare(run_bare_dopri(n), n),
+        ["bare", "rodas"] => Work::bare(run_bare_rodas(n), n),
         _ => panic!("unknown scenario {scenario} (see --list)"),
     }
 }
@@ -420,13 +463,9 @@ fn main() {
     let n: usize =
         args.get(1).and_then(|s| s.parse().ok()).expect("usage: instructions <scenario> <steps> [--counters]");
     if args.iter().any(|a| a == "--counters") {
-        // The work of the whole run; the FMI scenarios do the model's work.
-        let (steps, rhs) = match scenario.strip_prefix("fmi/") {
-            Some(rest) => run(&format!("model/{rest}"), n).unwrap(),
-            None => run(scenario, n).unwrap(),
-        };
-        println!("steps={steps} rhs={rhs}");
+        let w = work(scenario, n);
+        println!("steps={} rhs={} events={} sliding={}", w.steps, w.rhs, w.events, w.sliding);
     } else {
-        black_box(run(scenario, n));
+        run(scenario, n);
     }
 }

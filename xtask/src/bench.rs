@@ -10,7 +10,9 @@
 //! step).
 //!
 //! Arguments: `[--steps N1,N2] [--list] [FILTER...]`: a filter keeps the scenarios whose name
-//! contains it (the bare integrators always run, for the ratios). Default steps 200,1200.
+//! contains it (the bare integrators always run, for the ratios). Default steps: 200,700 for the step rows and
+//! the bare integrators, 200,1200 for the square and the sine (see `window`); `--steps` sets both
+//! for every row.
 //! std only.
 
 use std::path::{Path, PathBuf};
@@ -33,6 +35,19 @@ const TABLE: [(&str, &str, Option<f64>); 12] = [
     ("bare/dopri5", "bare/dopri5", None),
     ("bare/rodas", "bare/rodas", None),
 ];
+
+/// The communication steps N1, N2 whose difference is measured, by supply. The step rows end
+/// at 700: the compressible piston reaches its end stop at 0.767 s and rests there from then
+/// on, which the bare integrator (sliding throughout) never does; up to 0.7 s both slide at
+/// every step. The square (reversal at 1 s) and the sine (p_s through zero at 1 s) keep their
+/// reversal in the window.
+fn window(name: &str) -> (u64, u64) {
+    if name.ends_with("/step") || name.starts_with("bare/") {
+        (200, 700)
+    } else {
+        (200, 1200)
+    }
+}
 
 /// Build the bench binary (bench profile = release) with `cargo` (a cargo command in the
 /// workspace root) and return its path.
@@ -108,8 +123,9 @@ fn instructions(exe: &Path, scenario: &str, n: u64, tmp: &Path, collect: &[&str]
     Err(format!("no totals in {}", out_file.display()))
 }
 
-/// (accepted steps, right-hand sides) of a native run of `n` steps.
-fn counters(exe: &Path, scenario: &str, n: u64) -> Result<(u64, u64), String> {
+/// (accepted steps, right-hand sides, events, communication steps that end sliding) of a native
+/// run of `n` steps.
+fn counters(exe: &Path, scenario: &str, n: u64) -> Result<[u64; 4], String> {
     let out = Command::new(exe)
         .args([scenario, &n.to_string(), "--counters"])
         .output()
@@ -121,8 +137,8 @@ fn counters(exe: &Path, scenario: &str, n: u64) -> Result<(u64, u64), String> {
     let field = |name: &str| -> Option<u64> {
         text.split_whitespace().find_map(|w| w.strip_prefix(&format!("{name}=")).and_then(|v| v.parse().ok()))
     };
-    match (field("steps"), field("rhs")) {
-        (Some(s), Some(r)) => Ok((s, r)),
+    match (field("steps"), field("rhs"), field("events"), field("sliding")) {
+        (Some(s), Some(r), Some(e), Some(l)) => Ok([s, r, e, l]),
         _ => Err(format!("{scenario}: unexpected counter output {text:?}")),
     }
 }
@@ -135,6 +151,10 @@ struct Row {
     in_calls: Option<f64>,
     steps: f64,
     rhs: f64,
+    /// The window N1..N2: its events, and the share of its communication steps that end sliding.
+    window: (u64, u64),
+    events: u64,
+    sliding: f64,
 }
 
 /// The FMI functions a step of the fmi/* scenarios calls.
@@ -150,15 +170,23 @@ fn measure(exe: &Path, name: &'static str, n1: u64, n2: u64, tmp: &Path) -> Resu
     };
     let total = per_step(&[])?;
     let in_calls = if name.starts_with("fmi/") { Some(per_step(&FMI_CALLS)?) } else { None };
-    let (s1, r1) = counters(exe, name, n1)?;
-    let (s2, r2) = counters(exe, name, n2)?;
-    Ok(Row { name, per_step: total, in_calls, steps: (s2 - s1) as f64 / dn, rhs: (r2 - r1) as f64 / dn })
+    let [s1, r1, e1, l1] = counters(exe, name, n1)?;
+    let [s2, r2, e2, l2] = counters(exe, name, n2)?;
+    Ok(Row {
+        name,
+        per_step: total,
+        in_calls,
+        steps: (s2 - s1) as f64 / dn,
+        rhs: (r2 - r1) as f64 / dn,
+        window: (n1, n2),
+        events: e2 - e1,
+        sliding: (l2 - l1) as f64 / dn,
+    })
 }
 
 /// The command: `cargo` is a cargo command in the workspace root, `args` the command line.
 pub fn cmd_bench(cargo: Command, args: &[String]) -> Result<(), String> {
-    let mut n1 = 200u64;
-    let mut n2 = 1200u64;
+    let mut steps: Option<(u64, u64)> = None;
     let mut filters: Vec<&str> = Vec::new();
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -172,11 +200,12 @@ pub fn cmd_bench(cargo: Command, args: &[String]) -> Result<(), String> {
             "--steps" => {
                 let v = it.next().ok_or("--steps needs N1,N2")?;
                 let (a, b) = v.split_once(',').ok_or("--steps needs N1,N2")?;
-                n1 = a.trim().parse().map_err(|_| format!("bad N1 {a:?}"))?;
-                n2 = b.trim().parse().map_err(|_| format!("bad N2 {b:?}"))?;
+                let n1: u64 = a.trim().parse().map_err(|_| format!("bad N1 {a:?}"))?;
+                let n2: u64 = b.trim().parse().map_err(|_| format!("bad N2 {b:?}"))?;
                 if n2 <= n1 {
                     return Err("--steps N1,N2 needs N2 > N1".into());
                 }
+                steps = Some((n1, n2));
             }
             "-h" | "--help" => {
                 println!("cargo xtask bench [--steps N1,N2] [--list] [FILTER...]");
@@ -194,17 +223,18 @@ pub fn cmd_bench(cargo: Command, args: &[String]) -> Result<(), String> {
             name.starts_with("bare/") || filters.is_empty() || filters.iter().any(|f| name.contains(f))
         })
         .collect();
-    eprintln!("callgrind, {n1} and {n2} communication steps of 1 ms per scenario:");
+    eprintln!("callgrind, two runs of N1 and N2 communication steps of 1 ms per scenario:");
     let mut rows = Vec::new();
     for (name, ..) in &selected {
+        let (n1, n2) = steps.unwrap_or_else(|| window(name));
         rows.push(measure(&exe, name, n1, n2, &tmp)?);
     }
     let _ = std::fs::remove_dir_all(&tmp);
     let per_step = |name: &str| rows.iter().find(|r| r.name == name).map(|r| r.per_step);
     println!(
-        "| scenario | instructions / step | in the calls | integrator steps / step | RHS / step | ratio to bare | bare | target |"
+        "| scenario | steps N1..N2 | sliding | events | instructions / step | in the calls | integrator steps / step | RHS / step | ratio to bare | bare | target |"
     );
-    println!("|---|---:|---:|---:|---:|---:|---|---|");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---|---|");
     for (row, (_, bare, target)) in rows.iter().zip(&selected) {
         let ratio = per_step(bare).map(|b| row.per_step / b).unwrap_or(f64::NAN);
         let target = match target {
@@ -216,17 +246,26 @@ pub fn cmd_bench(cargo: Command, args: &[String]) -> Result<(), String> {
             _ => "-".to_string(),
         };
         println!(
-            "| {} | {:.0} | {in_calls} | {:.2} | {:.1} | {:.2} | {bare} | {target} |",
-            row.name, row.per_step, row.steps, row.rhs, ratio
+            "| {} | {}..{} | {:.0} % | {} | {:.0} | {in_calls} | {:.2} | {:.1} | {:.2} | {bare} | {target} |",
+            row.name,
+            row.window.0,
+            row.window.1,
+            100.0 * row.sliding,
+            row.events,
+            row.per_step,
+            row.steps,
+            row.rhs,
+            ratio
         );
     }
     println!(
-        "\nInstructions (callgrind Ir) per 1 ms communication step: (total({n2}) - total({n1})) / {}; \
+        "\nInstructions (callgrind Ir) per 1 ms communication step: (total(N2) - total(N1)) / (N2 - N1); \
+         \"sliding\": the share of the window's communication steps that end with the piston sliding, \
+         \"events\": its discrete transitions (the bare integrators slide throughout, without events); \
          fmi/*: the bench's loop calling fmi2SetReal of the 3 inputs + fmi2DoStep (\"in the calls\": inside \
          those two functions only, callgrind --toggle-collect, and its ratio to the bare integrator's \
          whole loop); model/*: Actuator::set_inputs + advance. The ratio and the target are taken on \
-         the whole loop.",
-        n2 - n1
+         the whole loop."
     );
     Ok(())
 }
