@@ -26,8 +26,8 @@ use nalgebra::{SMatrix, SVector};
 use super::analysis::{linear, Linear};
 use super::params::{FrictionModel, ParamError, Params, Resolved, PRESSURE_ATOL_SCALE};
 use super::physics::{
-    decide_from_rest, dp_of, evaluate, evaluate_with, f_net, indicators, jacobian, jacobian_with, Discrete, EventKind,
-    InputTrack, Inputs, Outputs, State, N_INDICATORS,
+    decide_from_rest, dp_of, evaluate, evaluate_with, f_net, indicators, jacobian, jacobian_with, linearisation_with,
+    Discrete, EventKind, InputTrack, Inputs, Outputs, State, N_INDICATORS,
 };
 use super::Num;
 use crate::solver::{min_step, Dopri5, Exprb32, Integrator, OdeSystem, RestartPoint, Rodas4, StepError, Tolerances};
@@ -416,6 +416,15 @@ impl<const N: usize> OdeSystem<N> for ModeSystem<'_> {
         let (j, ft) = jacobian(self.p, &self.d, &st, &self.u.at(t), &self.u.du);
         (SMatrix::<f64, N, N>::from_fn(|i, k| j[i][k]), SVector::<f64, N>::from_fn(|i, _| ft[i]))
     }
+    /// `rhs` and `jacobian` with the friction evaluated once (see `HeldSystem::linearise`).
+    #[inline(always)]
+    fn linearise(&self, t: f64, y: &SVector<f64, N>) -> (SVector<f64, N>, SMatrix<f64, N, N>, SVector<f64, N>) {
+        let st = unpack(y, &self.base);
+        let u = self.u.at(t);
+        let ((_, der), (j, ft)) =
+            linearisation_with(self.p.law, self.p.compressible, self.p, &self.d, &st, &u, &self.u.du);
+        (pack(&der), SMatrix::<f64, N, N>::from_fn(|i, k| j[i][k]), SVector::<f64, N>::from_fn(|i, _| ft[i]))
+    }
 }
 
 /// Incompressible model: an upper bound on the spectral radius [1/s] of the sliding mode's
@@ -533,6 +542,17 @@ impl<const N: usize, const LAW: u8, const COMPRESSIBLE: bool> OdeSystem<N> for H
         let st = unpack(y, &self.base);
         let (j, ft) = jacobian_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, &st, &self.u, &self.du);
         (SMatrix::<f64, N, N>::from_fn(|i, k| j[i][k]), SVector::<f64, N>::from_fn(|i, _| ft[i]))
+    }
+    /// `rhs` and `jacobian` of one point from one unpacked state, in one expression: the
+    /// friction law's exp(-xi s v) (and the flows) computed once for both (the compiler shares
+    /// what the two compute alike; apart, it did not: 7 `exp` per RODAS step instead of 6).
+    /// The same values.
+    #[inline(always)]
+    fn linearise(&self, _t: f64, y: &SVector<f64, N>) -> (SVector<f64, N>, SMatrix<f64, N, N>, SVector<f64, N>) {
+        let st = unpack(y, &self.base);
+        let ((_, der), (j, ft)) =
+            linearisation_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, &st, &self.u, &self.du);
+        (pack(&der), SMatrix::<f64, N, N>::from_fn(|i, k| j[i][k]), SVector::<f64, N>::from_fn(|i, _| ft[i]))
     }
 }
 

@@ -374,6 +374,20 @@ pub fn evaluate_with<T: Scalar>(
     st: &State<T>,
     u: &Inputs<T>,
 ) -> (Outputs<T>, State<T>) {
+    evaluate_given(compressible, p, d, st, u, |s, v, dp| sliding_friction_law(law, p, s, v, dp))
+}
+
+/// [`evaluate_with`] with the sliding friction of (direction, v, dp) given by `friction` (called
+/// only while sliding).
+#[inline(always)]
+fn evaluate_given<T: Scalar>(
+    compressible: bool,
+    p: &Resolved,
+    d: &Discrete,
+    st: &State<T>,
+    u: &Inputs<T>,
+    friction: impl FnOnce(f64, T, T) -> Friction<T>,
+) -> (Outputs<T>, State<T>) {
     let c = T::c;
     let dp = dp_of_variant(compressible, p, st, u);
     let q_l = c(p.g_l) * dp;
@@ -388,7 +402,7 @@ pub fn evaluate_with<T: Scalar>(
         let (f_e, f_stop) = held_reaction(p, d.stop, f_net(p, st.x, dp, u));
         (Friction { f_e, f_s: c(0.0), f_p }, f_stop, c(0.0), c(0.0))
     } else {
-        let fr = sliding_friction_law(law, p, d.mode as f64, st.v, dp);
+        let fr = friction(d.mode as f64, st.v, dp);
         let a = (c(p.a_p) * dp - fr.total() - c(p.c) * st.v - c(p.k_o) * st.x + u.f_ext) / c(p.m);
         (fr, c(0.0), st.v, a)
     };
@@ -416,6 +430,30 @@ pub fn evaluate_with<T: Scalar>(
         f_stop,
     };
     (out, State { x: v, v: a, p1: dp1, p2: dp2 })
+}
+
+/// [`evaluate_with`] and [`jacobian_with`] at one point, the same values, with the sliding
+/// friction evaluated once for both: in dual numbers along v, whose values are the f64
+/// evaluation's (the same operations) and whose derivative is d(F_e + F_s)/dv (the Jacobian's
+/// `sliding_friction_dv_law`). Apart, the two `exp` of the friction law were not shared.
+#[allow(clippy::type_complexity)]
+#[inline(always)]
+pub fn linearisation_with(
+    law: FrictionModel,
+    compressible: bool,
+    p: &Resolved,
+    d: &Discrete,
+    st: &State,
+    u: &Inputs,
+    du: &Inputs,
+) -> ((Outputs, State), ([[f64; 4]; 4], [f64; 4])) {
+    let mut dfdv = 0.0;
+    let ev = evaluate_given(compressible, p, d, st, u, |s, v, dp| {
+        let f = sliding_friction_law(law, p, s, Dual::new(v, 1.0), Dual::c(dp));
+        dfdv = f.f_e.d + f.f_s.d;
+        Friction { f_e: f.f_e.v, f_s: f.f_s.v, f_p: f.f_p.v }
+    });
+    (ev, jacobian_given(compressible, p, d, st, u, du, |_| dfdv))
 }
 
 /// Exact directional derivative of (state derivatives, real outputs) along a seed over
@@ -495,6 +533,21 @@ pub fn jacobian_with(
     u: &Inputs,
     du: &Inputs,
 ) -> ([[f64; 4]; 4], [f64; 4]) {
+    jacobian_given(compressible, p, d, st, u, du, |dp| sliding_friction_dv_law(law, p, d.mode as f64, st.v, dp))
+}
+
+/// [`jacobian_with`] with d(F_e + F_s)/dv of the pressure differential dp given by `dfdv`
+/// (called only while sliding).
+#[inline(always)]
+fn jacobian_given(
+    compressible: bool,
+    p: &Resolved,
+    d: &Discrete,
+    st: &State,
+    u: &Inputs,
+    du: &Inputs,
+    dfdv: impl FnOnce(f64) -> f64,
+) -> ([[f64; 4]; 4], [f64; 4]) {
     let mut j = [[0.0; 4]; 4];
     let mut ft = [0.0; 4];
     let sliding = d.mode != 0;
@@ -502,7 +555,7 @@ pub fn jacobian_with(
     if compressible {
         let dp = st.p1 - st.p2;
         if sliding {
-            let dfdv = sliding_friction_dv_law(law, p, d.mode as f64, st.v, dp);
+            let dfdv = dfdv(dp);
             j[0][1] = 1.0;
             j[1][0] = -p.k_o / p.m;
             j[1][1] = -(dfdv + p.c) / p.m;
@@ -532,7 +585,7 @@ pub fn jacobian_with(
         ft[3] = b2 * du.p_o / p.r2;
     } else if sliding {
         let dp = dp_incompressible(p, st.v, u);
-        let dfdv = sliding_friction_dv_law(law, p, d.mode as f64, st.v, dp);
+        let dfdv = dfdv(dp);
         let ddp_dv = -(p.r1 + p.r2) * p.a_p / p.alpha;
         j[0][1] = 1.0;
         j[1][0] = -p.k_o / p.m;
@@ -549,6 +602,34 @@ mod tests {
 
     fn state_vec(s: &State) -> [f64; 4] {
         [s.x, s.v, s.p1, s.p2]
+    }
+
+    #[test]
+    fn linearisation_is_evaluate_and_jacobian_bit_for_bit() {
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        for compressible in [false, true] {
+            for law in 1..=6 {
+                for (mode, stop) in [(1i8, 0i8), (-1, 0), (0, 0), (0, 1), (0, -1)] {
+                    for v in [0.05 * mode as f64 + 1e-3, -2e-3, 0.0, -0.0, 3.7] {
+                        let params =
+                            Params { compressible, friction_model: law, k_o: 300.0, c: 5.0, ..Params::default() };
+                        let p = params.resolve().unwrap();
+                        let d = Discrete { mode, stop };
+                        let st = State { x: 0.01, v, p1: 4e4, p2: 2e4 };
+                        let u = Inputs { p_s: 6.9e4, p_o: 1e3, f_ext: -3.0 };
+                        let du = Inputs { p_s: 1e3, p_o: -2e2, f_ext: 4.0 };
+                        let ((o, der), (j, ft)) = linearisation_with(p.law, compressible, &p, &d, &st, &u, &du);
+                        let (o2, der2) = evaluate(&p, &d, &st, &u);
+                        let (j2, ft2) = jacobian(&p, &d, &st, &u, &du);
+                        let case = format!("c={compressible} law={law} mode={mode} v={v}");
+                        assert_eq!(bits(&o.reals()), bits(&o2.reals()), "{case}");
+                        assert_eq!(bits(&state_vec(&der)), bits(&state_vec(&der2)), "{case}");
+                        assert_eq!(bits(j.as_flattened()), bits(j2.as_flattened()), "{case}");
+                        assert_eq!(bits(&ft), bits(&ft2), "{case}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -40,6 +40,14 @@ pub trait OdeSystem<const N: usize> {
     fn rhs_end(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
         self.rhs(t, y)
     }
+    /// (f, df/dy, df/dt) at (t, y): `rhs` and `jacobian` at one point, which a system may
+    /// compute together (the values they share once). The same values as the two.
+    #[inline(always)]
+    fn linearise(&self, t: f64, y: &SVector<f64, N>) -> (SVector<f64, N>, SMatrix<f64, N, N>, SVector<f64, N>) {
+        let f = self.rhs(t, y);
+        let (j, ft) = self.jacobian(t, y);
+        (f, j, ft)
+    }
 }
 
 /// Error weights: the error of component i is measured against atol[i] + rtol * |y_i|.

@@ -139,8 +139,7 @@ impl<const N: usize> StepCore<N> {
         sys: &S,
     ) -> Result<(SVector<f64, N>, SMatrix<f64, N, N>, SVector<f64, N>), StepError> {
         let (t, y) = (self.t, self.y);
-        let f0 = sys.rhs(t, &y);
-        let (jac, ft) = sys.jacobian(t, &y);
+        let (f0, jac, ft) = sys.linearise(t, &y);
         self.stats.rhs_evals += 1;
         self.stats.jac_evals += 1;
         if !(all_finite(&f0) && all_finite(&jac) && all_finite(&ft)) {
