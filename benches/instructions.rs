@@ -351,6 +351,8 @@ struct Compressible {
 }
 
 impl OdeSystem<4> for Compressible {
+    // The supply is held: f does not depend on t (as the model's held-input system declares).
+    const AUTONOMOUS: bool = true;
     #[inline(always)]
     fn rhs(&self, _t: f64, y: &SVector<f64, 4>) -> SVector<f64, 4> {
         let p = &self.p;

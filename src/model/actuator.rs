@@ -507,6 +507,8 @@ struct HeldSystem<'a, const LAW: u8, const COMPRESSIBLE: bool> {
 }
 
 impl<const N: usize, const LAW: u8, const COMPRESSIBLE: bool> OdeSystem<N> for HeldSystem<'_, LAW, COMPRESSIBLE> {
+    // The inputs are held: f does not depend on t.
+    const AUTONOMOUS: bool = true;
     #[inline(always)]
     fn rhs(&self, _t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
         let st = unpack(y, &self.base);

@@ -29,6 +29,9 @@ pub use rodas4::Rodas4;
 
 /// An ODE y' = f(t, y) of fixed dimension N.
 pub trait OdeSystem<const N: usize> {
+    /// Whether f does not depend on t (df/dt = 0): a method may then leave out its terms in
+    /// df/dt (RODAS's stages), which `jacobian` still returns (as zeros, of either sign).
+    const AUTONOMOUS: bool = false;
     /// f(t, y).
     fn rhs(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N>;
     /// (df/dy, df/dt) at (t, y). Needed by implicit methods only.

@@ -289,13 +289,16 @@ where
                 }
                 b
             };
-            let k1 = solve(f0 + ft * (hs * D1));
+            // f + h d_i df/dt; an autonomous system's df/dt is zero (of either sign), whose
+            // terms add +-0 to f: left out.
+            let dt_term = |f: SVector<f64, N>, d: f64| if S::AUTONOMOUS { f } else { f + ft * (hs * d) };
+            let k1 = solve(if S::AUTONOMOUS { f0 } else { f0 + ft * (hs * D1) });
             let f = sys.rhs(t + C2 * hs, &(y + k1 * A21));
-            let k2 = solve(f + ft * (hs * D2) + k1 * (C21 * inv_h));
+            let k2 = solve(dt_term(f, D2) + k1 * (C21 * inv_h));
             let f = sys.rhs(t + C3 * hs, &(y + k1 * A31 + k2 * A32));
-            let k3 = solve(f + ft * (hs * D3) + (k1 * C31 + k2 * C32) * inv_h);
+            let k3 = solve(dt_term(f, D3) + (k1 * C31 + k2 * C32) * inv_h);
             let f = sys.rhs(t + C4 * hs, &(y + k1 * A41 + k2 * A42 + k3 * A43));
-            let k4 = solve(f + ft * (hs * D4) + (k1 * C41 + k2 * C42 + k3 * C43) * inv_h);
+            let k4 = solve(dt_term(f, D4) + (k1 * C41 + k2 * C42 + k3 * C43) * inv_h);
             let y5 = y + k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54;
             let f = sys.rhs(t_new, &y5);
             let k5 = solve(f + (k1 * C51 + k2 * C52 + k3 * C53 + k4 * C54) * inv_h);
@@ -453,6 +456,57 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `Riccati` declared autonomous (`OdeSystem::AUTONOMOUS`), with a df/dt of -0.
+    struct RiccatiAutonomous;
+    impl OdeSystem<1> for RiccatiAutonomous {
+        const AUTONOMOUS: bool = true;
+        fn rhs(&self, t: f64, y: &SVector<f64, 1>) -> SVector<f64, 1> {
+            Riccati.rhs(t, y)
+        }
+        fn jacobian(&self, t: f64, y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
+            (Riccati.jacobian(t, y).0, SVector::<f64, 1>::new(-0.0))
+        }
+    }
+
+    #[test]
+    fn an_autonomous_system_leaves_out_the_zero_time_derivative_bit_for_bit() {
+        let mut a = Rodas4::<1>::new(tol(1e-8, 1e-10));
+        let mut b = Rodas4::<1>::new(tol(1e-8, 1e-10));
+        let y0 = SVector::<f64, 1>::new(1.0);
+        a.reset(0.0, &y0, false);
+        b.reset(0.0, &y0, false);
+        let mut steps = 0;
+        while a.t() < 3.0 {
+            a.step(&Riccati, 3.0).unwrap();
+            b.step(&RiccatiAutonomous, 3.0).unwrap();
+            assert_eq!((a.t().to_bits(), a.y()[0].to_bits()), (b.t().to_bits(), b.y()[0].to_bits()));
+            assert_eq!(
+                a.dense(0.5 * (a.t() + a.t_prev()))[0].to_bits(),
+                b.dense(0.5 * (b.t() + b.t_prev()))[0].to_bits()
+            );
+            steps += 1;
+        }
+        assert!(steps > 10, "{steps} steps");
+        // Not autonomous (StiffForced's df/dt is not zero), the terms are there: declaring it
+        // autonomous changes the result.
+        struct Forced;
+        impl OdeSystem<1> for Forced {
+            const AUTONOMOUS: bool = true;
+            fn rhs(&self, t: f64, y: &SVector<f64, 1>) -> SVector<f64, 1> {
+                StiffForced.rhs(t, y)
+            }
+            fn jacobian(&self, t: f64, y: &SVector<f64, 1>) -> (SMatrix<f64, 1, 1>, SVector<f64, 1>) {
+                StiffForced.jacobian(t, y)
+            }
+        }
+        let (mut c, mut d) = (Rodas4::<1>::new(tol(1e-8, 1e-10)), Rodas4::<1>::new(tol(1e-8, 1e-10)));
+        c.reset(0.0, &y0, false);
+        d.reset(0.0, &y0, false);
+        c.step(&StiffForced, 1.0).unwrap();
+        d.step(&Forced, 1.0).unwrap();
+        assert_ne!((c.t().to_bits(), c.y()[0].to_bits()), (d.t().to_bits(), d.y()[0].to_bits()));
     }
 
     /// y' = -y^2, y(0) = 1: y = 1/(1+t).
