@@ -26,8 +26,8 @@ use nalgebra::{SMatrix, SVector};
 use super::analysis::{linear, Linear};
 use super::params::{FrictionModel, ParamError, Params, Resolved, PRESSURE_ATOL_SCALE};
 use super::physics::{
-    decide_from_rest, dp_of, evaluate, evaluate_with, f_net, indicators, jacobian, jacobian_with, linearisation_with,
-    Discrete, EventKind, InputTrack, Inputs, Outputs, State, N_INDICATORS,
+    decide_from_rest, dp_of, evaluate, evaluate_sliding_with, evaluate_with, f_net, indicators, jacobian,
+    jacobian_with, linearisation_with, Discrete, EventKind, InputTrack, Inputs, Outputs, State, N_INDICATORS,
 };
 use super::Num;
 use crate::solver::{min_step, Dopri5, Exprb32, Integrator, OdeSystem, RestartPoint, Rodas4, StepError, Tolerances};
@@ -422,7 +422,7 @@ impl<const N: usize> OdeSystem<N> for ModeSystem<'_> {
         let st = unpack(y, &self.base);
         let u = self.u.at(t);
         let ((_, der), (j, ft)) =
-            linearisation_with(self.p.law, self.p.compressible, self.p, &self.d, &st, &u, &self.u.du);
+            linearisation_with(self.p.law, self.p.compressible, false, self.p, &self.d, &st, &u, &self.u.du);
         (pack(&der), SMatrix::<f64, N, N>::from_fn(|i, k| j[i][k]), SVector::<f64, N>::from_fn(|i, _| ft[i]))
     }
 }
@@ -492,8 +492,10 @@ macro_rules! with_law {
 /// [`ModeSystem`] for inputs held over the call (no slopes, so `InputTrack::at` gives the same
 /// bits at every time from the call's start on: evaluated once), with the friction law (`LAW`,
 /// see [`law_of`]) and the model variant (`COMPRESSIBLE`) fixed at compile time: no selection
-/// of either in the stages. Same operations as `ModeSystem`, so the same bits.
-struct HeldSystem<'a, const LAW: u8, const COMPRESSIBLE: bool> {
+/// of either in the stages. Same operations as `ModeSystem`, so the same bits. `SLIDING`: the
+/// mode `d` is known not to be 0 (the stuck branch is then not in the stages); a stuck piston's
+/// right-hand side does not depend on the friction law (`LAW` is any law there).
+struct HeldSystem<'a, const LAW: u8, const COMPRESSIBLE: bool, const SLIDING: bool> {
     p: &'a Resolved,
     d: Discrete,
     /// The inputs, `InputTrack::at` of any time of the call.
@@ -506,13 +508,26 @@ struct HeldSystem<'a, const LAW: u8, const COMPRESSIBLE: bool> {
     min_pressure: Cell<f64>,
 }
 
-impl<const N: usize, const LAW: u8, const COMPRESSIBLE: bool> OdeSystem<N> for HeldSystem<'_, LAW, COMPRESSIBLE> {
+impl<const LAW: u8, const COMPRESSIBLE: bool, const SLIDING: bool> HeldSystem<'_, LAW, COMPRESSIBLE, SLIDING> {
+    #[inline(always)]
+    fn evaluate(&self, st: &State) -> (Outputs, State) {
+        if SLIDING {
+            evaluate_sliding_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, st, &self.u)
+        } else {
+            evaluate_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, st, &self.u)
+        }
+    }
+}
+
+impl<const N: usize, const LAW: u8, const COMPRESSIBLE: bool, const SLIDING: bool> OdeSystem<N>
+    for HeldSystem<'_, LAW, COMPRESSIBLE, SLIDING>
+{
     // The inputs are held: f does not depend on t.
     const AUTONOMOUS: bool = true;
     #[inline(always)]
     fn rhs(&self, _t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
         let st = unpack(y, &self.base);
-        pack(&evaluate_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, &st, &self.u).1)
+        pack(&self.evaluate(&st).1)
     }
     /// `rhs`, made NaN if an output that is neither a state nor a derivative is not finite: the
     /// integrator then does not accept a step whose end point has a non-finite output (it
@@ -527,7 +542,7 @@ impl<const N: usize, const LAW: u8, const COMPRESSIBLE: bool> OdeSystem<N> for H
     #[inline(always)]
     fn rhs_end(&self, _t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
         let st = unpack(y, &self.base);
-        let (o, der) = evaluate_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, &st, &self.u);
+        let (o, der) = self.evaluate(&st);
         let z = if COMPRESSIBLE {
             ((o.p1 * 0.0 + o.p2 * 0.0) + (o.q1 * 0.0 + o.q2 * 0.0) + (o.q_l * 0.0 + o.f_t * 0.0))
                 + ((o.f_e * 0.0 + o.f_s * 0.0) + (o.f_p * 0.0 + o.f_stop * 0.0))
@@ -553,7 +568,7 @@ impl<const N: usize, const LAW: u8, const COMPRESSIBLE: bool> OdeSystem<N> for H
     fn linearise(&self, _t: f64, y: &SVector<f64, N>) -> (SVector<f64, N>, SMatrix<f64, N, N>, SVector<f64, N>) {
         let st = unpack(y, &self.base);
         let ((_, der), (j, ft)) =
-            linearisation_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, &st, &self.u, &self.du);
+            linearisation_with(law_of(LAW), COMPRESSIBLE, SLIDING, self.p, &self.d, &st, &self.u, &self.du);
         (pack(&der), SMatrix::<f64, N, N>::from_fn(|i, k| j[i][k]), SVector::<f64, N>::from_fn(|i, _| ft[i]))
     }
 }
@@ -1376,9 +1391,9 @@ impl Actuator {
                 let hint = self.rodas.step_hint();
                 let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
                 let r = match held {
-                    Some(u) => with_law!(p.law, L => step_mode(
+                    Some(u) if d.mode != 0 => with_law!(p.law, L => step_mode(
                         &mut self.rodas,
-                        &HeldSystem::<L, true> { p, d, u, du: self.inputs.du, base: st, min_pressure: Cell::new(0.0) },
+                        &HeldSystem::<L, true, true> { p, d, u, du: self.inputs.du, base: st, min_pressure: Cell::new(0.0) },
                         p,
                         d,
                         &self.inputs,
@@ -1389,6 +1404,20 @@ impl Actuator {
                         hint,
                         zh,
                     )),
+                    // Stuck: the friction law does not enter.
+                    Some(u) => step_mode(
+                        &mut self.rodas,
+                        &HeldSystem::<1, true, false> { p, d, u, du: self.inputs.du, base: st, min_pressure: Cell::new(0.0) },
+                        p,
+                        d,
+                        &self.inputs,
+                        st,
+                        t,
+                        t_end,
+                        restart,
+                        hint,
+                        zh,
+                    ),
                     None => step_mode(
                         &mut self.rodas,
                         &ModeSystem { p, d, u: &self.inputs, base: st },
@@ -1482,13 +1511,14 @@ impl Actuator {
                 let hint = self.dopri.step_hint();
                 let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
                 let r = match held {
-                    Some(u) => {
+                    // (Stuck and held is not integrated: the loop ended above.)
+                    Some(u) if d.mode != 0 => {
                         end_checked = true;
                         let (r, p_min) = self.held_dopri_step(u, restart, hint, t_end);
                         end_min_pressure = p_min;
                         r
                     }
-                    None => step_mode(
+                    _ => step_mode(
                         &mut self.dopri,
                         &ModeSystem { p, d, u: &self.inputs, base: st },
                         p,
@@ -1624,9 +1654,12 @@ impl Actuator {
         hint: f64,
         t_end: f64,
     ) -> (Result<Outcome, StepError>, f64) {
+        // Sliding: a stuck incompressible piston under held inputs is not integrated (`integrate`
+        // ends the call there; `held_slide` takes sliding pistons only).
+        debug_assert!(self.disc.mode != 0, "held_dopri_step of a stuck piston");
         let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
         with_law!(p.law, L => {
-            let sys = HeldSystem::<L, false> { p, d, u, du: self.inputs.du, base: st, min_pressure: Cell::new(0.0) };
+            let sys = HeldSystem::<L, false, true> { p, d, u, du: self.inputs.du, base: st, min_pressure: Cell::new(0.0) };
             let r = step_mode(&mut self.dopri, &sys, p, d, &self.inputs, st, t, t_end, restart, hint, zh);
             (r, sys.min_pressure.get())
         })

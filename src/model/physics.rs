@@ -374,14 +374,31 @@ pub fn evaluate_with<T: Scalar>(
     st: &State<T>,
     u: &Inputs<T>,
 ) -> (Outputs<T>, State<T>) {
-    evaluate_given(compressible, p, d, st, u, |s, v, dp| sliding_friction_law(law, p, s, v, dp))
+    evaluate_given(compressible, false, p, d, st, u, |s, v, dp| sliding_friction_law(law, p, s, v, dp))
+}
+
+/// [`evaluate_with`] of a piston known to slide (`d.mode` != 0): the same values, without the
+/// test of the mode (a constant `true` there removes the stuck branch from a specialised
+/// right-hand side).
+#[inline(always)]
+pub fn evaluate_sliding_with<T: Scalar>(
+    law: FrictionModel,
+    compressible: bool,
+    p: &Resolved,
+    d: &Discrete,
+    st: &State<T>,
+    u: &Inputs<T>,
+) -> (Outputs<T>, State<T>) {
+    debug_assert!(d.mode != 0, "evaluate_sliding_with of a stuck piston");
+    evaluate_given(compressible, true, p, d, st, u, |s, v, dp| sliding_friction_law(law, p, s, v, dp))
 }
 
 /// [`evaluate_with`] with the sliding friction of (direction, v, dp) given by `friction` (called
-/// only while sliding).
+/// only while sliding); `sliding`: the mode is known not to be 0.
 #[inline(always)]
 fn evaluate_given<T: Scalar>(
     compressible: bool,
+    sliding: bool,
     p: &Resolved,
     d: &Discrete,
     st: &State<T>,
@@ -397,7 +414,7 @@ fn evaluate_given<T: Scalar>(
         let q1 = c(p.a_p) * st.v + q_l;
         (u.p_s - c(p.r1) * q1, u.p_o + c(p.r2) * q1, q1, q1)
     };
-    let (fr, f_stop, v, a) = if d.mode == 0 {
+    let (fr, f_stop, v, a) = if !sliding && d.mode == 0 {
         let f_p = c(p.gamma_eff * p.a_p) * dp;
         let (f_e, f_stop) = held_reaction(p, d.stop, f_net(p, st.x, dp, u));
         (Friction { f_e, f_s: c(0.0), f_p }, f_stop, c(0.0), c(0.0))
@@ -436,11 +453,13 @@ fn evaluate_given<T: Scalar>(
 /// friction evaluated once for both: in dual numbers along v, whose values are the f64
 /// evaluation's (the same operations) and whose derivative is d(F_e + F_s)/dv (the Jacobian's
 /// `sliding_friction_dv_law`). Apart, the two `exp` of the friction law were not shared.
-#[allow(clippy::type_complexity)]
+/// `sliding`: the mode is known not to be 0 (as in [`evaluate_sliding_with`]).
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 #[inline(always)]
 pub fn linearisation_with(
     law: FrictionModel,
     compressible: bool,
+    sliding: bool,
     p: &Resolved,
     d: &Discrete,
     st: &State,
@@ -448,12 +467,13 @@ pub fn linearisation_with(
     du: &Inputs,
 ) -> ((Outputs, State), ([[f64; 4]; 4], [f64; 4])) {
     let mut dfdv = 0.0;
-    let ev = evaluate_given(compressible, p, d, st, u, |s, v, dp| {
+    debug_assert!(!sliding || d.mode != 0, "linearisation_with of a stuck piston as sliding");
+    let ev = evaluate_given(compressible, sliding, p, d, st, u, |s, v, dp| {
         let f = sliding_friction_law(law, p, s, Dual::new(v, 1.0), Dual::c(dp));
         dfdv = f.f_e.d + f.f_s.d;
         Friction { f_e: f.f_e.v, f_s: f.f_s.v, f_p: f.f_p.v }
     });
-    (ev, jacobian_given(compressible, p, d, st, u, du, |_| dfdv))
+    (ev, jacobian_given(compressible, sliding, p, d, st, u, du, |_| dfdv))
 }
 
 /// Exact directional derivative of (state derivatives, real outputs) along a seed over
@@ -533,14 +553,16 @@ pub fn jacobian_with(
     u: &Inputs,
     du: &Inputs,
 ) -> ([[f64; 4]; 4], [f64; 4]) {
-    jacobian_given(compressible, p, d, st, u, du, |dp| sliding_friction_dv_law(law, p, d.mode as f64, st.v, dp))
+    jacobian_given(compressible, false, p, d, st, u, du, |dp| sliding_friction_dv_law(law, p, d.mode as f64, st.v, dp))
 }
 
 /// [`jacobian_with`] with d(F_e + F_s)/dv of the pressure differential dp given by `dfdv`
-/// (called only while sliding).
+/// (called only while sliding); `sliding`: the mode is known not to be 0.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn jacobian_given(
     compressible: bool,
+    known_sliding: bool,
     p: &Resolved,
     d: &Discrete,
     st: &State,
@@ -550,7 +572,7 @@ fn jacobian_given(
 ) -> ([[f64; 4]; 4], [f64; 4]) {
     let mut j = [[0.0; 4]; 4];
     let mut ft = [0.0; 4];
-    let sliding = d.mode != 0;
+    let sliding = known_sliding || d.mode != 0;
     let v = if sliding { st.v } else { 0.0 };
     if compressible {
         let dp = st.p1 - st.p2;
@@ -618,7 +640,7 @@ mod tests {
                         let st = State { x: 0.01, v, p1: 4e4, p2: 2e4 };
                         let u = Inputs { p_s: 6.9e4, p_o: 1e3, f_ext: -3.0 };
                         let du = Inputs { p_s: 1e3, p_o: -2e2, f_ext: 4.0 };
-                        let ((o, der), (j, ft)) = linearisation_with(p.law, compressible, &p, &d, &st, &u, &du);
+                        let ((o, der), (j, ft)) = linearisation_with(p.law, compressible, false, &p, &d, &st, &u, &du);
                         let (o2, der2) = evaluate(&p, &d, &st, &u);
                         let (j2, ft2) = jacobian(&p, &d, &st, &u, &du);
                         let case = format!("c={compressible} law={law} mode={mode} v={v}");
@@ -626,6 +648,17 @@ mod tests {
                         assert_eq!(bits(&state_vec(&der)), bits(&state_vec(&der2)), "{case}");
                         assert_eq!(bits(j.as_flattened()), bits(j2.as_flattened()), "{case}");
                         assert_eq!(bits(&ft), bits(&ft2), "{case}");
+                        if mode != 0 {
+                            let ((o3, der3), (j3, ft3)) =
+                                linearisation_with(p.law, compressible, true, &p, &d, &st, &u, &du);
+                            let (o4, der4) = evaluate_sliding_with(p.law, compressible, &p, &d, &st, &u);
+                            assert_eq!(bits(&o3.reals()), bits(&o2.reals()), "{case}");
+                            assert_eq!(bits(&o4.reals()), bits(&o2.reals()), "{case}");
+                            assert_eq!(bits(&state_vec(&der3)), bits(&state_vec(&der2)), "{case}");
+                            assert_eq!(bits(&state_vec(&der4)), bits(&state_vec(&der2)), "{case}");
+                            assert_eq!(bits(j3.as_flattened()), bits(j2.as_flattened()), "{case}");
+                            assert_eq!(bits(&ft3), bits(&ft2), "{case}");
+                        }
                     }
                 }
             }
