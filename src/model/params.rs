@@ -269,6 +269,8 @@ pub struct Resolved {
     pub gamma_eff: f64,
     /// The static friction limit: F0 for laws 1-4, 0 for 5 and 6.
     pub static_limit: f64,
+    /// Either chamber's volume with the piston at x = 0: V_dead + A_p*stroke/2 (compressible).
+    pub half_volume: f64,
 }
 
 /// Values derived by the geometry route.
@@ -421,6 +423,7 @@ impl Params {
             mu_eff: a_p * (1.0 - gamma_eff),
             gamma_eff,
             static_limit,
+            half_volume: self.v_dead + a_p * 0.5 * self.stroke,
         };
         self.check_derived(&r)?;
         Ok(r)

@@ -351,7 +351,7 @@ fn dp_of_variant<T: Scalar>(compressible: bool, p: &Resolved, st: &State<T>, u: 
 #[inline(always)]
 pub fn volumes<T: Scalar>(p: &Resolved, x: T) -> (T, T) {
     let c = T::c;
-    let half = c(p.v_dead + p.a_p * 0.5 * p.stroke);
+    let half = c(p.half_volume);
     (half + c(p.a_p) * x, half - c(p.a_p) * x)
 }
 
