@@ -478,7 +478,11 @@ impl Instance {
         // New values whose outputs or derivatives overflow are an error naming the first such
         // variable (the outputs do not change otherwise).
         if changed {
-            m.check_finite()?;
+            if self.s.interface == Interface::ModelExchange {
+                m.check_finite()?;
+            } else {
+                m.check_finite_keeping()?;
+            }
         }
         Ok(())
     }

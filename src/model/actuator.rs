@@ -379,6 +379,43 @@ pub struct Actuator {
     stop: Stop,
     /// Wall-clock budget of one `advance` call [s], checked every [`CLOCK_EVERY`] steps.
     pub max_seconds: f64,
+    /// The right-hand side that [`Actuator::check_finite_keeping`] computed (incompressible,
+    /// sliding, inputs held): DOPRI5's first stage when it restarts there
+    /// (`Integrator::set_start_rhs`). Cleared with the parameters; not part of a snapshot (a pure
+    /// function of its key and the parameters).
+    start_rhs: Option<StartRhs>,
+}
+
+/// f(t, st) = (der(x), der(v)) of the incompressible model at the point of its key: the time,
+/// the state, the mode and the inputs with their slopes (as bits), for the parameters of the
+/// actuator that holds it.
+#[derive(Clone, Copy, Debug)]
+struct StartRhs {
+    t: f64,
+    st: State,
+    d: Discrete,
+    u: Inputs,
+    du: Inputs,
+    f: [f64; 2],
+}
+
+impl StartRhs {
+    /// Whether this is f at (t, st) with mode d, inputs u and slopes du.
+    #[inline(always)]
+    fn is_at(&self, t: f64, st: &State, d: &Discrete, u: &Inputs, du: &Inputs) -> bool {
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        let (s, pu, pdu) = (&self.st, &self.u, &self.du);
+        same(self.t, t)
+            & same(s.x, st.x)
+            & same(s.v, st.v)
+            & (self.d == *d)
+            & same(pu.p_s, u.p_s)
+            & same(pu.p_o, u.p_o)
+            & same(pu.f_ext, u.f_ext)
+            & same(pdu.p_s, du.p_s)
+            & same(pdu.p_o, du.p_o)
+            & same(pdu.f_ext, du.f_ext)
+    }
 }
 
 #[inline]
@@ -862,12 +899,36 @@ fn step_mode<I: Integrator<N>, S: OdeSystem<N>, const N: usize>(
     first_hint: f64,
     zeno_hold: bool,
 ) -> Result<Outcome, StepError> {
+    step_mode_from(integ, sys, p, d, u, st, t, t_end, restart, first_hint, zeno_hold, || None)
+}
+
+/// [`step_mode`], with f(t, st) of `sys` known to the caller (`start`, asked at a full restart
+/// only: see `Integrator::set_start_rhs`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn step_mode_from<I: Integrator<N>, S: OdeSystem<N>, const N: usize>(
+    integ: &mut I,
+    sys: &S,
+    p: &Resolved,
+    d: Discrete,
+    u: &InputTrack,
+    st: State,
+    t: f64,
+    t_end: f64,
+    restart: Restart,
+    first_hint: f64,
+    zeno_hold: bool,
+    start: impl FnOnce() -> Option<SVector<f64, N>>,
+) -> Result<Outcome, StepError> {
     match restart {
         Restart::No => {}
         Restart::SameRhs => integ.reset_same_rhs(t, &pack::<N>(&st)),
         Restart::Yes => {
             integ.set_step_hint(first_hint);
             integ.reset(t, &pack::<N>(&st), true);
+            if let Some(f) = start() {
+                integ.set_start_rhs(&f);
+            }
         }
     }
     let stuck = d.mode == 0;
@@ -1026,6 +1087,7 @@ impl Actuator {
             resume: None,
             stop: Stop::Reached,
             max_seconds: DEFAULT_MAX_SECONDS,
+            start_rhs: None,
         };
         a.init_state();
         Ok(a)
@@ -1087,6 +1149,7 @@ impl Actuator {
         self.restart = true;
         self.rhs_changed = true;
         self.resume = None;
+        self.start_rhs = None;
         self.settle();
     }
 
@@ -1660,7 +1723,14 @@ impl Actuator {
         let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
         with_law!(p.law, L => {
             let sys = HeldSystem::<L, false, true> { p, d, u, du: self.inputs.du, base: st, min_pressure: Cell::new(0.0) };
-            let r = step_mode(&mut self.dopri, &sys, p, d, &self.inputs, st, t, t_end, restart, hint, zh);
+            // The right-hand side at the start, if the inputs' check computed it (`check_finite_keeping`).
+            let start = match &self.start_rhs {
+                Some(k) if restart == Restart::Yes && k.is_at(t, &st, &d, &u, &self.inputs.du) => {
+                    Some(SVector::<f64, 2>::new(k.f[0], k.f[1]))
+                }
+                _ => None,
+            };
+            let r = step_mode_from(&mut self.dopri, &sys, p, d, &self.inputs, st, t, t_end, restart, hint, zh, || start);
             (r, sys.min_pressure.get())
         })
     }
@@ -1947,6 +2017,27 @@ impl Actuator {
             return Ok(());
         }
         self.non_finite(&o, [der.x, der.v, der.p1, der.p2])
+    }
+
+    /// [`Actuator::check_finite`] after new inputs (the FMI layer's check of fmi2SetReal): an
+    /// incompressible piston sliding (v != 0, so the next call keeps the mode) under held inputs
+    /// restarts DOPRI5 here at the next call, whose first stage is the f(t, st) this evaluation
+    /// computes: it is kept for it (`Actuator::start_rhs`). The same values and errors as
+    /// `check_finite`.
+    #[inline]
+    pub fn check_finite_keeping(&mut self) -> Result<(), ModelError> {
+        let (p, d, st) = (&self.p, self.disc, self.st);
+        let u = match self.held_inputs() {
+            Some(u) if !p.compressible && d.mode != 0 && st.v != 0.0 && !self.zeno_hold => u,
+            _ => return self.check_finite(),
+        };
+        let (o, der) = with_law!(p.law, L => evaluate_with(law_of(L), false, p, &d, &st, &u));
+        let sum = o.reals().iter().sum::<f64>() + (der.p1 + der.p2) + (st.v + st.p1 + st.p2);
+        if sum * 0.0 != 0.0 {
+            return self.non_finite(&o, [der.x, der.v, der.p1, der.p2]);
+        }
+        self.start_rhs = Some(StartRhs { t: self.t, st, d, u, du: self.inputs.du, f: [der.x, der.v] });
+        Ok(())
     }
 
     #[cold]
@@ -2499,6 +2590,36 @@ mod tests {
             }
             let (taken, handed_back) = HELD_SLIDE.with(|c| c.get());
             assert!(taken >= 500 && handed_back >= 5, "law {law}: taken {taken}, handed back {handed_back}");
+        }
+    }
+
+    /// New inputs checked by `check_finite_keeping` (as fmi2SetReal does), whose f(t, st) DOPRI5
+    /// then takes as its first stage, give the bits and the counts of a run checked by
+    /// `check_finite` (which keeps nothing): a supply sine through zero (reversals, sticking), a
+    /// load sine, end stops; and the kept value is used (the right-hand sides it saved are counted
+    /// all the same, so the counts agree).
+    #[test]
+    fn inputs_checked_keeping_their_rhs_give_the_same_bits() {
+        for (law, end_stops) in [(1, false), (4, true), (3, true)] {
+            let p = Params { friction_model: law, end_stops, stroke: 0.05, ..Params::default() };
+            let (mut a, mut b) = (Actuator::new(p).unwrap(), Actuator::new(p).unwrap());
+            let mut used = 0;
+            for k in 0..3000 {
+                let t = k as f64 * 1e-3;
+                let u = Inputs { p_s: 6.9e4 * (3.0 * t).sin(), f_ext: 20.0 * (7.0 * t).cos(), ..Default::default() };
+                a.set_inputs(u, Inputs::default()).unwrap();
+                b.set_inputs(u, Inputs::default()).unwrap();
+                a.check_finite_keeping().unwrap();
+                b.check_finite().unwrap();
+                used += a.start_rhs.is_some_and(|s| s.t == a.time() && s.st == a.state()) as u32;
+                a.advance(t + 1e-3).unwrap();
+                b.advance(t + 1e-3).unwrap();
+                assert_eq!(a.snapshot(), b.snapshot(), "law {law}: call {k}");
+                assert_eq!(a.counters(), b.counters(), "law {law}: call {k}");
+                a.clear_events();
+                b.clear_events();
+            }
+            assert!(used > 1000, "law {law}: the kept right-hand side was there {used} times");
         }
     }
 

@@ -278,6 +278,13 @@ impl<const N: usize> Integrator<N> for Dopri5<N> {
     }
 
     #[inline(always)]
+    fn set_start_rhs(&mut self, f: &SVector<f64, N>) {
+        self.k1 = *f;
+        self.k1_valid = true;
+        self.core.stats.rhs_evals += 1;
+    }
+
+    #[inline(always)]
     fn step<S: OdeSystem<N>>(&mut self, sys: &S, t_max: f64) -> Result<(), StepError> {
         let t = self.core.t;
         if !(t_max > t) {

@@ -210,6 +210,12 @@ pub trait Integrator<const N: usize> {
     fn reset_same_rhs(&mut self, t0: f64, y0: &SVector<f64, N>) {
         self.reset(t0, y0, true);
     }
+    /// Right after a reset at (t0, y0): `f` is f(t0, y0) of the system the next step integrates,
+    /// evaluated by the caller; an integrator whose first stage is that value takes it instead of
+    /// evaluating it again (and counts it as one right-hand side, as if it had): the same bits.
+    /// The others ignore it.
+    #[inline(always)]
+    fn set_start_rhs(&mut self, _f: &SVector<f64, N>) {}
     /// Replace the current state, at the current time, by `y`, keeping everything else (the
     /// step-size memory, the last step, whose end point it becomes): the projection of an accepted
     /// point back onto a constraint that the step's error broke within the tolerance. The next
