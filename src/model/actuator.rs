@@ -1164,6 +1164,13 @@ impl Actuator {
     /// Set the inputs at the current time, with optional slopes (per second) for interpolation.
     /// Re-decides the mode at once if they changed.
     pub fn set_inputs(&mut self, u: Inputs, du: Inputs) -> Result<(), ModelError> {
+        // The bits of the held inputs (no slopes, before and now): nothing changes, and they
+        // are finite (they were checked when they were set).
+        let bits = |a: &Inputs| [a.p_s.to_bits(), a.p_o.to_bits(), a.f_ext.to_bits()];
+        let (held, same) = (bits(&self.inputs.du) == [0; 3], bits(&du) == [0; 3] && bits(&u) == bits(&self.inputs.u));
+        if held && same {
+            return Ok(());
+        }
         // x * 0 is 0 for a finite x and NaN otherwise: one test for the six values.
         let zeros = (u.p_s * 0.0 + u.p_o * 0.0) + (u.f_ext * 0.0 + du.p_s * 0.0) + (du.p_o * 0.0 + du.f_ext * 0.0);
         if !zeros.is_finite() {
@@ -1279,8 +1286,9 @@ impl Actuator {
     pub fn advance(&mut self, t_end: f64) -> Result<Report, ModelError> {
         // The most frequent call inline, where the caller is (`held_slide`); every other call
         // in the general loop, out of line.
-        if !self.p.compressible && self.disc.mode != 0 && t_end.is_finite() && t_end > self.t {
-            if let Some(rep) = self.held_slide(t_end) {
+        if self.disc.mode != 0 && t_end.is_finite() && t_end > self.t {
+            let short = if self.p.compressible { self.held_rodas(t_end) } else { self.held_slide(t_end) };
+            if let Some(rep) = short {
                 return Ok(rep);
             }
         }
@@ -1703,6 +1711,80 @@ impl Actuator {
             }
             _ => self.held_slide_undo(t0, st0, saved),
         }
+    }
+
+    /// [`Actuator::held_slide`] for the compressible model: sliding with v != 0, no Zeno hold,
+    /// inputs held since an earlier call (so the general loop steps the call with RODAS from its
+    /// step size proposed last, `rodas_call`), a step cap of at least one step, and one RODAS
+    /// step from the call's start to its end without an event. That step is the general loop's
+    /// first: the same restart, hint and system, so the same bits and counts, and the same
+    /// bookkeeping after it (EXPRB32's hint, a restart at the next call after more than
+    /// `RODAS_HELD_TRIALS` trials). Any other outcome puts RODAS's step hint back (the time and
+    /// the state were not touched; the general loop's restart sets the rest of RODAS) and hands
+    /// the call to the general loop.
+    #[inline(never)]
+    fn held_rodas(&mut self, t_end: f64) -> Option<Report> {
+        if !self.p.compressible
+            || self.disc.mode == 0
+            || self.st.v == 0.0
+            || self.zeno_hold
+            || self.max_steps == 0
+            || t_end <= self.t
+            || self.inputs.t0 == self.t
+        {
+            return None;
+        }
+        let u = self.held_inputs()?;
+        #[cfg(test)]
+        tests::HELD_RODAS.with(|c| c.set((c.get().0 + 1, c.get().1)));
+        let (hint, before) = (self.rodas.step_hint(), self.rodas.stats());
+        // `integrate` sets `restart` at every call (see `held_slide`).
+        let restart = if self.rhs_changed { Restart::Yes } else { Restart::SameRhs };
+        let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
+        let r = with_law!(p.law, L => step_mode(
+            &mut self.rodas,
+            &HeldSystem::<L, true, true> {
+                p,
+                d,
+                u,
+                du: self.inputs.du,
+                base: st,
+                min_pressure: Cell::new(0.0),
+            },
+            p,
+            d,
+            &self.inputs,
+            st,
+            t,
+            t_end,
+            restart,
+            hint,
+            zh,
+        ));
+        match r {
+            Ok(Outcome::Reached(t1, s1)) if t1 == t_end => {
+                self.exprb.set_step_hint(self.rodas.step_hint());
+                let after = self.rodas.stats();
+                self.count(before, after);
+                let trials = (after.accepted - before.accepted) + (after.rejected - before.rejected);
+                self.restart = trials > RODAS_HELD_TRIALS;
+                self.rhs_changed = false;
+                self.t = t_end;
+                self.st = s1;
+                Some(Report { steps: 1, ..Report::default() })
+            }
+            _ => self.held_rodas_undo(hint),
+        }
+    }
+
+    /// [`Actuator::held_rodas`] handing its call to the general loop.
+    #[cold]
+    #[inline(never)]
+    fn held_rodas_undo(&mut self, hint: f64) -> Option<Report> {
+        #[cfg(test)]
+        tests::HELD_RODAS.with(|c| c.set((c.get().0, c.get().1 + 1)));
+        self.rodas.set_step_hint(hint);
+        None
     }
 
     /// One DOPRI5 step (`step_mode`) of the incompressible model under the held inputs `u`, on
@@ -2553,6 +2635,8 @@ mod tests {
     thread_local! {
         /// `Actuator::held_slide` on this thread: (calls it took on, calls it handed back).
         pub(super) static HELD_SLIDE: std::cell::Cell<(u64, u64)> = const { std::cell::Cell::new((0, 0)) };
+        /// (calls `held_rodas` took, calls it handed to the general loop)
+        pub(super) static HELD_RODAS: std::cell::Cell<(u64, u64)> = const { std::cell::Cell::new((0, 0)) };
     }
 
     /// The short path of `advance` for a sliding piston under held inputs (`held_slide`) gives the
@@ -2590,6 +2674,42 @@ mod tests {
             }
             let (taken, handed_back) = HELD_SLIDE.with(|c| c.get());
             assert!(taken >= 500 && handed_back >= 5, "law {law}: taken {taken}, handed back {handed_back}");
+        }
+    }
+
+    /// `held_rodas` against the general loop (`advance_to_event`, which never takes it): the
+    /// compressible model under held inputs with reversals, stick-slip, end stops and calls of
+    /// several steps, the same snapshots and counters after every call; and it is taken, and it
+    /// hands calls back (an event inside a call, a call longer than one step).
+    #[test]
+    fn held_rodas_gives_the_general_loops_bits() {
+        for (law, end_stops) in [(1, false), (4, true), (2, true)] {
+            let p = Params { compressible: true, friction_model: law, end_stops, stroke: 0.05, ..Params::default() };
+            let (mut a, mut b) = (Actuator::new(p).unwrap(), Actuator::new(p).unwrap());
+            HELD_RODAS.with(|c| c.set((0, 0)));
+            let mut t = 0.0;
+            for k in 0..1200 {
+                if k % 150 == 0 {
+                    let p_s = if (k / 150) % 2 == 0 { 6.9e4 } else { -6.9e4 };
+                    let u = Inputs { p_s, f_ext: 0.3, ..Default::default() };
+                    a.set_inputs(u, Inputs::default()).unwrap();
+                    b.set_inputs(u, Inputs::default()).unwrap();
+                }
+                let t_end = t + if k % 97 == 96 { 25e-3 } else { 1e-3 };
+                a.advance(t_end).unwrap();
+                while let (_, Stop::Event { .. }) = b.advance_to_event(t_end).unwrap() {
+                    if b.time() == t_end {
+                        break;
+                    }
+                }
+                assert_eq!(a.snapshot(), b.snapshot(), "law {law}: call {k}");
+                assert_eq!(a.counters(), b.counters(), "law {law}: call {k}");
+                a.clear_events();
+                b.clear_events();
+                t = t_end;
+            }
+            let (taken, handed_back) = HELD_RODAS.with(|c| c.get());
+            assert!(taken >= 300 && handed_back >= 5, "law {law}: taken {taken}, handed back {handed_back}");
         }
     }
 
