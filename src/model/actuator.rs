@@ -26,8 +26,8 @@ use nalgebra::{SMatrix, SVector};
 use super::analysis::{linear, Linear};
 use super::params::{FrictionModel, ParamError, Params, Resolved, PRESSURE_ATOL_SCALE};
 use super::physics::{
-    decide_from_rest, dp_of, evaluate, evaluate_sliding_with, evaluate_with, f_net, indicators, jacobian,
-    jacobian_with, linearisation_with, Discrete, EventKind, InputTrack, Inputs, Outputs, State, N_INDICATORS,
+    decide_from_rest, dp_of, evaluate, evaluate_in, evaluate_with, f_net, indicators, jacobian, jacobian_with,
+    linearisation_with, Discrete, EventKind, InputTrack, Inputs, Outputs, State, N_INDICATORS,
 };
 use super::Num;
 use crate::solver::{min_step, Dopri5, Exprb32, Integrator, OdeSystem, RestartPoint, Rodas4, StepError, Tolerances};
@@ -548,11 +548,7 @@ struct HeldSystem<'a, const LAW: u8, const COMPRESSIBLE: bool, const SLIDING: bo
 impl<const LAW: u8, const COMPRESSIBLE: bool, const SLIDING: bool> HeldSystem<'_, LAW, COMPRESSIBLE, SLIDING> {
     #[inline(always)]
     fn evaluate(&self, st: &State) -> (Outputs, State) {
-        if SLIDING {
-            evaluate_sliding_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, st, &self.u)
-        } else {
-            evaluate_with(law_of(LAW), COMPRESSIBLE, self.p, &self.d, st, &self.u)
-        }
+        evaluate_in(law_of(LAW), COMPRESSIBLE, SLIDING, self.p, &self.d, st, &self.u)
     }
 }
 
@@ -903,7 +899,9 @@ fn step_mode<I: Integrator<N>, S: OdeSystem<N>, const N: usize>(
 }
 
 /// [`step_mode`], with f(t, st) of `sys` known to the caller (`start`, asked at a full restart
-/// only: see `Integrator::set_start_rhs`).
+/// only: see `Integrator::set_start_rhs`). (Apart from `step_mode`, not an argument of it at
+/// every call: that measured 58 instructions per step more on the model rows, through the
+/// inlining.)
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn step_mode_from<I: Integrator<N>, S: OdeSystem<N>, const N: usize>(
@@ -2639,16 +2637,32 @@ mod tests {
         pub(super) static HELD_RODAS: std::cell::Cell<(u64, u64)> = const { std::cell::Cell::new((0, 0)) };
     }
 
-    /// The short path of `advance` for a sliding piston under held inputs (`held_slide`) gives the
-    /// bits of the general loop, which `advance_to_event` always takes: the same snapshots (state,
-    /// mode, step hints, counters) after every call, over calls it completes and calls it hands
-    /// back (longer than one step, an event inside: reversals, sticking, end stops).
+    /// The short paths of `advance` for a sliding piston under held inputs (`held_slide`,
+    /// `held_rodas`) give the bits of the general loop, which `advance_to_event` always takes: the
+    /// same snapshots (state, mode, step hints, counters) after every call, over calls they
+    /// complete and calls they hand back (longer than one step, an event inside: reversals,
+    /// sticking, end stops), incompressible and compressible.
     #[test]
     fn held_slide_gives_the_general_loops_bits() {
+        against_the_general_loop(false, &HELD_SLIDE, 500);
+    }
+
+    #[test]
+    fn held_rodas_gives_the_general_loops_bits() {
+        against_the_general_loop(true, &HELD_RODAS, 300);
+    }
+
+    /// `advance` against `advance_to_event` cut at every event (see above), with the short path's
+    /// counter of calls taken and handed back: it takes at least `min_taken` and hands back 5.
+    fn against_the_general_loop(
+        compressible: bool,
+        counter: &'static std::thread::LocalKey<std::cell::Cell<(u64, u64)>>,
+        min_taken: u64,
+    ) {
         for (law, end_stops) in [(1, false), (4, true), (2, true)] {
-            let p = Params { friction_model: law, end_stops, stroke: 0.05, ..Params::default() };
+            let p = Params { compressible, friction_model: law, end_stops, stroke: 0.05, ..Params::default() };
             let (mut a, mut b) = (Actuator::new(p).unwrap(), Actuator::new(p).unwrap());
-            HELD_SLIDE.with(|c| c.set((0, 0)));
+            counter.with(|c| c.set((0, 0)));
             let mut t = 0.0;
             for k in 0..1200 {
                 // held inputs, the supply reversed every 150 calls; every 97th call 25 ms long
@@ -2665,51 +2679,18 @@ mod tests {
                         break;
                     }
                 }
-                assert_eq!(a.snapshot(), b.snapshot(), "law {law}: call {k}");
-                assert_eq!(a.counters(), b.counters(), "law {law}: call {k}");
+                assert_eq!(a.snapshot(), b.snapshot(), "c={compressible} law {law}: call {k}");
+                assert_eq!(a.counters(), b.counters(), "c={compressible} law {law}: call {k}");
                 assert!(!ra.end_checked || a.check_finite().is_ok());
                 a.clear_events();
                 b.clear_events();
                 t = t_end;
             }
-            let (taken, handed_back) = HELD_SLIDE.with(|c| c.get());
-            assert!(taken >= 500 && handed_back >= 5, "law {law}: taken {taken}, handed back {handed_back}");
-        }
-    }
-
-    /// `held_rodas` against the general loop (`advance_to_event`, which never takes it): the
-    /// compressible model under held inputs with reversals, stick-slip, end stops and calls of
-    /// several steps, the same snapshots and counters after every call; and it is taken, and it
-    /// hands calls back (an event inside a call, a call longer than one step).
-    #[test]
-    fn held_rodas_gives_the_general_loops_bits() {
-        for (law, end_stops) in [(1, false), (4, true), (2, true)] {
-            let p = Params { compressible: true, friction_model: law, end_stops, stroke: 0.05, ..Params::default() };
-            let (mut a, mut b) = (Actuator::new(p).unwrap(), Actuator::new(p).unwrap());
-            HELD_RODAS.with(|c| c.set((0, 0)));
-            let mut t = 0.0;
-            for k in 0..1200 {
-                if k % 150 == 0 {
-                    let p_s = if (k / 150) % 2 == 0 { 6.9e4 } else { -6.9e4 };
-                    let u = Inputs { p_s, f_ext: 0.3, ..Default::default() };
-                    a.set_inputs(u, Inputs::default()).unwrap();
-                    b.set_inputs(u, Inputs::default()).unwrap();
-                }
-                let t_end = t + if k % 97 == 96 { 25e-3 } else { 1e-3 };
-                a.advance(t_end).unwrap();
-                while let (_, Stop::Event { .. }) = b.advance_to_event(t_end).unwrap() {
-                    if b.time() == t_end {
-                        break;
-                    }
-                }
-                assert_eq!(a.snapshot(), b.snapshot(), "law {law}: call {k}");
-                assert_eq!(a.counters(), b.counters(), "law {law}: call {k}");
-                a.clear_events();
-                b.clear_events();
-                t = t_end;
-            }
-            let (taken, handed_back) = HELD_RODAS.with(|c| c.get());
-            assert!(taken >= 300 && handed_back >= 5, "law {law}: taken {taken}, handed back {handed_back}");
+            let (taken, handed_back) = counter.with(|c| c.get());
+            assert!(
+                taken >= min_taken && handed_back >= 5,
+                "c={compressible} law {law}: taken {taken}, handed back {handed_back}"
+            );
         }
     }
 

@@ -374,23 +374,24 @@ pub fn evaluate_with<T: Scalar>(
     st: &State<T>,
     u: &Inputs<T>,
 ) -> (Outputs<T>, State<T>) {
-    evaluate_given(compressible, false, p, d, st, u, |s, v, dp| sliding_friction_law(law, p, s, v, dp))
+    evaluate_in(law, compressible, false, p, d, st, u)
 }
 
-/// [`evaluate_with`] of a piston known to slide (`d.mode` != 0): the same values, without the
-/// test of the mode (a constant `true` there removes the stuck branch from a specialised
-/// right-hand side).
+/// [`evaluate_with`], told whether the piston is known to slide (`sliding`: `d.mode` != 0): the
+/// same values, without the test of the mode where it is (a constant `true` removes the stuck
+/// branch from a specialised right-hand side).
 #[inline(always)]
-pub fn evaluate_sliding_with<T: Scalar>(
+pub fn evaluate_in<T: Scalar>(
     law: FrictionModel,
     compressible: bool,
+    sliding: bool,
     p: &Resolved,
     d: &Discrete,
     st: &State<T>,
     u: &Inputs<T>,
 ) -> (Outputs<T>, State<T>) {
-    debug_assert!(d.mode != 0, "evaluate_sliding_with of a stuck piston");
-    evaluate_given(compressible, true, p, d, st, u, |s, v, dp| sliding_friction_law(law, p, s, v, dp))
+    debug_assert!(!sliding || d.mode != 0, "evaluate_in of a stuck piston as sliding");
+    evaluate_given(compressible, sliding, p, d, st, u, |s, v, dp| sliding_friction_law(law, p, s, v, dp))
 }
 
 /// [`evaluate_with`] with the sliding friction of (direction, v, dp) given by `friction` (called
@@ -453,7 +454,7 @@ fn evaluate_given<T: Scalar>(
 /// friction evaluated once for both: in dual numbers along v, whose values are the f64
 /// evaluation's (the same operations) and whose derivative is d(F_e + F_s)/dv (the Jacobian's
 /// `sliding_friction_dv_law`). Apart, the two `exp` of the friction law were not shared.
-/// `sliding`: the mode is known not to be 0 (as in [`evaluate_sliding_with`]).
+/// `sliding`: the mode is known not to be 0 (as in [`evaluate_in`]).
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
 #[inline(always)]
 pub fn linearisation_with(
@@ -651,7 +652,7 @@ mod tests {
                         if mode != 0 {
                             let ((o3, der3), (j3, ft3)) =
                                 linearisation_with(p.law, compressible, true, &p, &d, &st, &u, &du);
-                            let (o4, der4) = evaluate_sliding_with(p.law, compressible, &p, &d, &st, &u);
+                            let (o4, der4) = evaluate_in(p.law, compressible, true, &p, &d, &st, &u);
                             assert_eq!(bits(&o3.reals()), bits(&o2.reals()), "{case}");
                             assert_eq!(bits(&o4.reals()), bits(&o2.reals()), "{case}");
                             assert_eq!(bits(&state_vec(&der3)), bits(&state_vec(&der2)), "{case}");
