@@ -26,8 +26,8 @@ use nalgebra::{SMatrix, SVector};
 use super::analysis::{linear, Linear};
 use super::params::{FrictionModel, ParamError, Params, Resolved, PRESSURE_ATOL_SCALE};
 use super::physics::{
-    decide_from_rest, dp_of, evaluate, evaluate_in, evaluate_with, f_net, indicators, jacobian, jacobian_with,
-    linearisation_with, Discrete, EventKind, InputTrack, Inputs, Outputs, State, N_INDICATORS,
+    decide_from_rest, dp_of, evaluate, evaluate_with, f_net, indicators, jacobian, jacobian_with, linearisation_with,
+    Discrete, EventKind, InputTrack, Inputs, Outputs, State, N_INDICATORS,
 };
 use super::Num;
 use crate::solver::{min_step, Dopri5, Exprb32, Integrator, OdeSystem, RestartPoint, Rodas4, StepError, Tolerances};
@@ -548,7 +548,7 @@ struct HeldSystem<'a, const LAW: u8, const COMPRESSIBLE: bool, const SLIDING: bo
 impl<const LAW: u8, const COMPRESSIBLE: bool, const SLIDING: bool> HeldSystem<'_, LAW, COMPRESSIBLE, SLIDING> {
     #[inline(always)]
     fn evaluate(&self, st: &State) -> (Outputs, State) {
-        evaluate_in(law_of(LAW), COMPRESSIBLE, SLIDING, self.p, &self.d, st, &self.u)
+        evaluate_with(law_of(LAW), COMPRESSIBLE, SLIDING, self.p, &self.d, st, &self.u)
     }
 }
 
@@ -1460,23 +1460,18 @@ impl Actuator {
                 let hint = self.rodas.step_hint();
                 let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
                 let r = match held {
-                    Some(u) if d.mode != 0 => with_law!(p.law, L => step_mode(
-                        &mut self.rodas,
-                        &HeldSystem::<L, true, true> { p, d, u, du: self.inputs.du, base: st, min_pressure: Cell::new(0.0) },
-                        p,
-                        d,
-                        &self.inputs,
-                        st,
-                        t,
-                        t_end,
-                        restart,
-                        hint,
-                        zh,
-                    )),
+                    Some(u) if d.mode != 0 => self.held_rodas_step(u, restart, hint, t_end),
                     // Stuck: the friction law does not enter.
                     Some(u) => step_mode(
                         &mut self.rodas,
-                        &HeldSystem::<1, true, false> { p, d, u, du: self.inputs.du, base: st, min_pressure: Cell::new(0.0) },
+                        &HeldSystem::<1, true, false> {
+                            p,
+                            d,
+                            u,
+                            du: self.inputs.du,
+                            base: st,
+                            min_pressure: Cell::new(0.0),
+                        },
                         p,
                         d,
                         &self.inputs,
@@ -1738,28 +1733,7 @@ impl Actuator {
         let (hint, before) = (self.rodas.step_hint(), self.rodas.stats());
         // `integrate` sets `restart` at every call (see `held_slide`).
         let restart = if self.rhs_changed { Restart::Yes } else { Restart::SameRhs };
-        let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
-        let r = with_law!(p.law, L => step_mode(
-            &mut self.rodas,
-            &HeldSystem::<L, true, true> {
-                p,
-                d,
-                u,
-                du: self.inputs.du,
-                base: st,
-                min_pressure: Cell::new(0.0),
-            },
-            p,
-            d,
-            &self.inputs,
-            st,
-            t,
-            t_end,
-            restart,
-            hint,
-            zh,
-        ));
-        match r {
+        match self.held_rodas_step(u, restart, hint, t_end) {
             Ok(Outcome::Reached(t1, s1)) if t1 == t_end => {
                 self.exprb.set_step_hint(self.rodas.step_hint());
                 let after = self.rodas.stats();
@@ -1773,6 +1747,27 @@ impl Actuator {
             }
             _ => self.held_rodas_undo(hint),
         }
+    }
+
+    /// One RODAS step (`step_mode`) of the compressible model sliding under the held inputs `u`,
+    /// on the right-hand side specialised for the friction law (`HeldSystem`): the step of the
+    /// general loop and of `held_rodas`.
+    #[inline(always)]
+    fn held_rodas_step(&mut self, u: Inputs, restart: Restart, hint: f64, t_end: f64) -> Result<Outcome, StepError> {
+        let (p, d, st, t, zh) = (&self.p, self.disc, self.st, self.t, self.zeno_hold);
+        with_law!(p.law, L => step_mode(
+            &mut self.rodas,
+            &HeldSystem::<L, true, true> { p, d, u, du: self.inputs.du, base: st, min_pressure: Cell::new(0.0) },
+            p,
+            d,
+            &self.inputs,
+            st,
+            t,
+            t_end,
+            restart,
+            hint,
+            zh,
+        ))
     }
 
     /// [`Actuator::held_rodas`] handing its call to the general loop.
@@ -2084,19 +2079,27 @@ impl Actuator {
     /// non-finite states, and the FMI layer checks every value it hands out.
     #[inline]
     pub fn check_finite(&self) -> Result<(), ModelError> {
-        let (p, d, st, u) = (&self.p, &self.disc, &self.st, self.inputs.at(self.t));
-        let (o, der) = with_law!(p.law, L => if p.compressible {
-            evaluate_with(law_of(L), true, p, d, st, &u)
+        if self.p.compressible {
+            self.checked_derivatives::<true>().map(|_| ())
         } else {
-            evaluate_with(law_of(L), false, p, d, st, &u)
-        });
+            self.checked_derivatives::<false>().map(|_| ())
+        }
+    }
+
+    /// [`Actuator::check_finite`] of the model variant `COMPRESSIBLE` (which must be the
+    /// parameters'), with the state derivatives it evaluated.
+    #[inline(always)]
+    fn checked_derivatives<const COMPRESSIBLE: bool>(&self) -> Result<State, ModelError> {
+        debug_assert_eq!(self.p.compressible, COMPRESSIBLE);
+        let (p, d, st, u) = (&self.p, &self.disc, &self.st, self.inputs.at(self.t));
+        let (o, der) = with_law!(p.law, L => evaluate_with(law_of(L), COMPRESSIBLE, false, p, d, st, &u));
         // der(x) = v and der(v) = a are outputs; so are x, v, p1 and p2 but while stuck (v) or
         // incompressible (p1, p2).
         let sum = o.reals().iter().sum::<f64>() + (der.p1 + der.p2) + (st.v + st.p1 + st.p2);
         if sum * 0.0 == 0.0 {
-            return Ok(());
+            return Ok(der);
         }
-        self.non_finite(&o, [der.x, der.v, der.p1, der.p2])
+        self.non_finite(&o, [der.x, der.v, der.p1, der.p2]).map(|_| der)
     }
 
     /// [`Actuator::check_finite`] after new inputs (the FMI layer's check of fmi2SetReal): an
@@ -2106,16 +2109,12 @@ impl Actuator {
     /// `check_finite`.
     #[inline]
     pub fn check_finite_keeping(&mut self) -> Result<(), ModelError> {
-        let (p, d, st) = (&self.p, self.disc, self.st);
+        let (d, st) = (self.disc, self.st);
         let u = match self.held_inputs() {
-            Some(u) if !p.compressible && d.mode != 0 && st.v != 0.0 && !self.zeno_hold => u,
+            Some(u) if !self.p.compressible && d.mode != 0 && st.v != 0.0 && !self.zeno_hold => u,
             _ => return self.check_finite(),
         };
-        let (o, der) = with_law!(p.law, L => evaluate_with(law_of(L), false, p, &d, &st, &u));
-        let sum = o.reals().iter().sum::<f64>() + (der.p1 + der.p2) + (st.v + st.p1 + st.p2);
-        if sum * 0.0 != 0.0 {
-            return self.non_finite(&o, [der.x, der.v, der.p1, der.p2]);
-        }
+        let der = self.checked_derivatives::<false>()?;
         self.start_rhs = Some(StartRhs { t: self.t, st, d, u, du: self.inputs.du, f: [der.x, der.v] });
         Ok(())
     }

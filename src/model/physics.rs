@@ -360,28 +360,15 @@ pub fn volumes<T: Scalar>(p: &Resolved, x: T) -> (T, T) {
 /// ([`held_reaction`]) and F_s = 0. F_stop is 0 while sliding.
 #[inline(always)]
 pub fn evaluate<T: Scalar>(p: &Resolved, d: &Discrete, st: &State<T>, u: &Inputs<T>) -> (Outputs<T>, State<T>) {
-    evaluate_with(p.law, p.compressible, p, d, st, u)
+    evaluate_with(p.law, p.compressible, false, p, d, st, u)
 }
 
 /// [`evaluate`] with the friction law and the model variant given apart from `p` (constants
-/// there specialise it at compile time; the operations are the same).
+/// there specialise it at compile time; the operations are the same), and whether the piston
+/// is known to slide (`sliding`: `d.mode` != 0; `true` removes the stuck branch from a
+/// specialised right-hand side, `false` tests the mode).
 #[inline(always)]
 pub fn evaluate_with<T: Scalar>(
-    law: FrictionModel,
-    compressible: bool,
-    p: &Resolved,
-    d: &Discrete,
-    st: &State<T>,
-    u: &Inputs<T>,
-) -> (Outputs<T>, State<T>) {
-    evaluate_in(law, compressible, false, p, d, st, u)
-}
-
-/// [`evaluate_with`], told whether the piston is known to slide (`sliding`: `d.mode` != 0): the
-/// same values, without the test of the mode where it is (a constant `true` removes the stuck
-/// branch from a specialised right-hand side).
-#[inline(always)]
-pub fn evaluate_in<T: Scalar>(
     law: FrictionModel,
     compressible: bool,
     sliding: bool,
@@ -390,7 +377,7 @@ pub fn evaluate_in<T: Scalar>(
     st: &State<T>,
     u: &Inputs<T>,
 ) -> (Outputs<T>, State<T>) {
-    debug_assert!(!sliding || d.mode != 0, "evaluate_in of a stuck piston as sliding");
+    debug_assert!(!sliding || d.mode != 0, "evaluate_with of a stuck piston as sliding");
     evaluate_given(compressible, sliding, p, d, st, u, |s, v, dp| sliding_friction_law(law, p, s, v, dp))
 }
 
@@ -454,7 +441,7 @@ fn evaluate_given<T: Scalar>(
 /// friction evaluated once for both: in dual numbers along v, whose values are the f64
 /// evaluation's (the same operations) and whose derivative is d(F_e + F_s)/dv (the Jacobian's
 /// `sliding_friction_dv_law`). Apart, the two `exp` of the friction law were not shared.
-/// `sliding`: the mode is known not to be 0 (as in [`evaluate_in`]).
+/// `sliding`: the mode is known not to be 0 (as in [`evaluate_with`]).
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
 #[inline(always)]
 pub fn linearisation_with(
@@ -652,7 +639,7 @@ mod tests {
                         if mode != 0 {
                             let ((o3, der3), (j3, ft3)) =
                                 linearisation_with(p.law, compressible, true, &p, &d, &st, &u, &du);
-                            let (o4, der4) = evaluate_in(p.law, compressible, true, &p, &d, &st, &u);
+                            let (o4, der4) = evaluate_with(p.law, compressible, true, &p, &d, &st, &u);
                             assert_eq!(bits(&o3.reals()), bits(&o2.reals()), "{case}");
                             assert_eq!(bits(&o4.reals()), bits(&o2.reals()), "{case}");
                             assert_eq!(bits(&state_vec(&der3)), bits(&state_vec(&der2)), "{case}");
