@@ -292,7 +292,7 @@ where
             // f + h d_i df/dt; an autonomous system's df/dt is zero (of either sign), whose
             // terms add +-0 to f: left out.
             let dt_term = |f: SVector<f64, N>, d: f64| if S::AUTONOMOUS { f } else { f + ft * (hs * d) };
-            let k1 = solve(if S::AUTONOMOUS { f0 } else { f0 + ft * (hs * D1) });
+            let k1 = solve(dt_term(f0, D1));
             let f = sys.rhs(t + C2 * hs, &(y + k1 * A21));
             let k2 = solve(dt_term(f, D2) + k1 * (C21 * inv_h));
             let f = sys.rhs(t + C3 * hs, &(y + k1 * A31 + k2 * A32));
