@@ -25,10 +25,9 @@ use sys::{
 use hydraulic_actuator::fmi::boundary::{guarded, instance as live_instance, slice, slice_mut, write_out, ERROR, OK};
 use hydraulic_actuator::fmi::cosim3::Cs3Options;
 use hydraulic_actuator::fmi::error::{FmiError, FmiResult};
-use hydraulic_actuator::fmi::fmu_state::{saved_state, store_state, SavedState};
+use hydraulic_actuator::fmi::fmu_state;
 use hydraulic_actuator::fmi::instance::Instance;
 use hydraulic_actuator::fmi::logger::{LogCat, Logger};
-use hydraulic_actuator::fmi::serialize;
 use hydraulic_actuator::fmi::state::{allowed3 as allowed, Interface, Status};
 use hydraulic_actuator::fmi::values::Family;
 use hydraulic_actuator::model_description3;
@@ -749,55 +748,37 @@ pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fm
 }
 
 // ================================================================================================
-// FMU state
+// FMU state (the bodies are the layer's, shared with FMI 2.0: `fmu_state`)
 // ================================================================================================
+
+/// The state argument's name in the FMI 3.0 signatures.
+const ARG: &str = "FMUState";
 
 /// fmi3GetFMUState: save into `*FMUState` (a new state, or the live one there).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    // SAFETY: the contract for instance and FMUState; guarded checks instance, FMUState is
-    // checked for NULL.
+    // SAFETY: the contract for instance and FMUState; guarded checks instance, get_into FMUState.
     unsafe {
-        guarded(instance, "fmi3GetFMUState", allowed::FMU_STATE, String::new, |i| {
-            if FMUState.is_null() {
-                return Err(FmiError::NullPointer { arg: "FMUState" });
-            }
-            let st = i.save()?;
-            store_state(FMUState, st);
-            Ok(Status::Ok)
-        })
+        guarded(instance, "fmi3GetFMUState", allowed::FMU_STATE, String::new, |i| fmu_state::get_into(i, FMUState, ARG))
     }
 }
 
 /// fmi3SetFMUState: continue from a saved state.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-    // SAFETY: the contract for instance and FMUState, checked by guarded and saved_state.
+    // SAFETY: the contract for instance and FMUState, checked by guarded and set_from.
     unsafe {
-        guarded(instance, "fmi3SetFMUState", allowed::FMU_STATE, String::new, |i| {
-            let st = *saved_state(FMUState)?;
-            i.restore(&st)?;
-            i.say(OK, LogCat::All, &format!("restored, t = {} s, state {}", i.time(), i.s.phase.name_in(i.version)));
-            Ok(Status::Ok)
-        })
+        guarded(instance, "fmi3SetFMUState", allowed::FMU_STATE, String::new, |i| fmu_state::set_from(i, FMUState, ARG))
     }
 }
 
 /// fmi3FreeFMUState: free `*FMUState` and set it to NULL (NULL is ignored).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-    // SAFETY: the contract for instance and FMUState; each pointer is checked before it is followed.
+    // SAFETY: the contract for instance and FMUState; free_at checks each pointer before it
+    // follows it.
     unsafe {
-        guarded(instance, "fmi3FreeFMUState", allowed::FMU_STATE, String::new, |_| {
-            if FMUState.is_null() || (*FMUState).is_null() {
-                return Ok(Status::Ok);
-            }
-            let s = saved_state(*FMUState)?;
-            s.magic = 0;
-            drop(Box::from_raw(s as *mut SavedState));
-            *FMUState = std::ptr::null_mut();
-            Ok(Status::Ok)
-        })
+        guarded(instance, "fmi3FreeFMUState", allowed::FMU_STATE, String::new, |_| fmu_state::free_at(FMUState, ARG))
     }
 }
 
@@ -808,12 +789,10 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     FMUState: fmi3FMUState,
     size: *mut usize,
 ) -> fmi3Status {
-    // SAFETY: the contract for instance, FMUState and size, checked by guarded, saved_state, write_out.
+    // SAFETY: the contract for instance, FMUState and size, checked by guarded and serialized_size.
     unsafe {
         guarded(instance, "fmi3SerializedFMUStateSize", allowed::FMU_STATE, String::new, |_| {
-            let s = saved_state(FMUState)?;
-            write_out(size, serialize::serialize(s).len(), "size")?;
-            Ok(Status::Ok)
+            fmu_state::serialized_size(FMUState, size, ARG)
         })
     }
 }
@@ -827,24 +806,15 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     serializedState: *mut fmi3Byte,
     size: usize,
 ) -> fmi3Status {
-    // SAFETY: the contract for instance, FMUState and the buffer; checked by guarded,
-    // saved_state, slice_mut; at most `size` bytes are written.
+    // SAFETY: the contract for instance, FMUState and the buffer; checked by guarded and
+    // serialize_into, which writes at most `size` bytes.
     unsafe {
         guarded(
             instance,
             "fmi3SerializeFMUState",
             allowed::FMU_STATE,
             || format!("size = {size}"),
-            |_| {
-                let s = saved_state(FMUState)?;
-                let bytes = serialize::serialize(s);
-                if size < bytes.len() {
-                    return Err(FmiError::BufferTooSmall { size, needed: bytes.len() });
-                }
-                let out = slice_mut(serializedState, bytes.len(), "serializedState")?;
-                out.copy_from_slice(&bytes);
-                Ok(Status::Ok)
-            },
+            |_| fmu_state::serialize_into(FMUState, serializedState, size, ARG),
         )
     }
 }
@@ -857,25 +827,14 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     size: usize,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
-    // SAFETY: the contract for instance and the pointers; checked by guarded and for NULL.
+    // SAFETY: the contract for instance and the pointers; checked by guarded and deserialize_into.
     unsafe {
         guarded(
             instance,
             "fmi3DeserializeFMUState",
             allowed::FMU_STATE,
             || format!("size = {size}"),
-            |_| {
-                if FMUState.is_null() {
-                    return Err(FmiError::NullPointer { arg: "FMUState" });
-                }
-                if serializedState.is_null() {
-                    return Err(FmiError::NullPointer { arg: "serializedState" });
-                }
-                let bytes = std::slice::from_raw_parts(serializedState, size);
-                let st = serialize::deserialize(bytes)?;
-                store_state(FMUState, st);
-                Ok(Status::Ok)
-            },
+            |_| fmu_state::deserialize_into(serializedState, size, FMUState, ARG),
         )
     }
 }

@@ -868,6 +868,22 @@ fn serialized_state_continues_bit_for_bit_in_a_fresh_instance() {
         assert_eq!(fmi3DeserializeFMUState(me.c, bytes.as_ptr(), bytes.len(), &mut st4), OK);
         assert_eq!(fmi3SetFMUState(me.c, st4), ERROR);
         assert_eq!(fmi3FreeFMUState(me.c, &mut st4), OK);
+        assert!(st4.is_null());
+    }
+    // NULL states: the argument named as the FMI 3.0 signature names it; freeing NULL is a no-op
+    let f = Fmu::new(Kind::Cs);
+    f.init(0.0);
+    unsafe {
+        assert_eq!(fmi3FreeFMUState(f.c, &mut st4), OK);
+        assert_eq!(fmi3FreeFMUState(f.c, std::ptr::null_mut()), OK);
+        assert_eq!(fmi3SerializedFMUStateSize(f.c, st4, &mut size), ERROR);
+        assert!(f.last_error().contains("argument FMUState is NULL"), "{}", f.last_error());
+    }
+    let f = Fmu::new(Kind::Cs);
+    f.init(0.0);
+    unsafe {
+        assert_eq!(fmi3GetFMUState(f.c, std::ptr::null_mut()), ERROR);
+        assert!(f.last_error().contains("argument FMUState is NULL"), "{}", f.last_error());
     }
 }
 

@@ -164,15 +164,129 @@ impl Instance {
 }
 
 // ---- the C side of FMU states (the same for fmi2FMUstate and fmi3FMUState: void*) ----
+//
+// The bodies of the FMU-state functions of both versions, which call them inside their guard
+// (`boundary::guarded`, which checks the instance and the calling sequence): fmi2FMUstate and
+// fmi3FMUState are both `void*`, fmi2Byte (char) and fmi3Byte (uint8_t) both one byte. `arg` is
+// the version's name of the state argument ("FMUstate", "FMUState"), for the messages.
 
-/// The saved state behind `p`, if it is a live one.
+use std::ffi::c_void;
+
+/// fmi2GetFMUstate, fmi3GetFMUState: the instance's state into `*out` (a new state, or the live
+/// one there).
+///
+/// # Safety
+/// `out` is NULL or points to a writable state pointer that is NULL or a state of this FMU
+/// ([`store_state`]).
+pub unsafe fn get_into(i: &mut Instance, out: *mut *mut c_void, arg: &'static str) -> FmiResult<Status> {
+    if out.is_null() {
+        return Err(FmiError::NullPointer { arg });
+    }
+    let st = i.save()?;
+    // SAFETY: out is non-null and writable (the contract above).
+    unsafe { store_state(out, st) };
+    Ok(Status::Ok)
+}
+
+/// fmi2SetFMUstate, fmi3SetFMUState: continue from the state `p`.
+///
+/// # Safety
+/// `p` as for [`saved_state`].
+pub unsafe fn set_from(i: &mut Instance, p: *mut c_void, arg: &'static str) -> FmiResult<Status> {
+    // SAFETY: the contract above.
+    let st = *unsafe { saved_state(p, arg) }?;
+    i.restore(&st)?;
+    let msg = format!("restored, t = {} s, state {}", i.time(), i.s.phase.name_in(i.version));
+    i.say(super::boundary::OK, super::logger::LogCat::All, &msg);
+    Ok(Status::Ok)
+}
+
+/// fmi2FreeFMUstate, fmi3FreeFMUState: free `*out` and set it to NULL (NULL, or a pointer to
+/// NULL, is ignored).
+///
+/// # Safety
+/// `out` is NULL or points to a writable state pointer that is NULL or as for [`saved_state`].
+pub unsafe fn free_at(out: *mut *mut c_void, arg: &'static str) -> FmiResult<Status> {
+    // SAFETY: out is checked for NULL before it is read (the contract above).
+    if out.is_null() || unsafe { *out }.is_null() {
+        return Ok(Status::Ok);
+    }
+    // SAFETY: *out is non-null, as for saved_state (the contract above).
+    let s = unsafe { saved_state(*out, arg) }?;
+    s.magic = 0;
+    // SAFETY: a live state was made by Box::into_raw in store_state, and is freed once: its magic
+    // is cleared and *out set to NULL.
+    unsafe {
+        drop(Box::from_raw(s as *mut SavedState));
+        *out = std::ptr::null_mut();
+    }
+    Ok(Status::Ok)
+}
+
+/// fmi2SerializedFMUstateSize, fmi3SerializedFMUStateSize: the byte count of `p` serialized,
+/// into `*size`.
+///
+/// # Safety
+/// `p` as for [`saved_state`]; `size` is NULL or writable.
+pub unsafe fn serialized_size(p: *mut c_void, size: *mut usize, arg: &'static str) -> FmiResult<Status> {
+    // SAFETY: the contract above.
+    let s = unsafe { saved_state(p, arg) }?;
+    // SAFETY: the contract above; write_out checks NULL.
+    unsafe { super::boundary::write_out(size, super::serialize::serialize(s).len(), "size") }?;
+    Ok(Status::Ok)
+}
+
+/// fmi2SerializeFMUstate, fmi3SerializeFMUState: the bytes of `p` (the checksummed format of
+/// [`super::serialize`]) into `out`, which has room for `size` bytes.
+///
+/// # Safety
+/// `p` as for [`saved_state`]; `out` is NULL or has `size` writable bytes.
+pub unsafe fn serialize_into(p: *mut c_void, out: *mut u8, size: usize, arg: &'static str) -> FmiResult<Status> {
+    // SAFETY: the contract above.
+    let s = unsafe { saved_state(p, arg) }?;
+    let bytes = super::serialize::serialize(s);
+    if size < bytes.len() {
+        return Err(FmiError::BufferTooSmall { size, needed: bytes.len() });
+    }
+    // SAFETY: out has size >= bytes.len() writable bytes (the contract above); slice_mut checks NULL.
+    let out = unsafe { super::boundary::slice_mut(out, bytes.len(), "serializedState") }?;
+    out.copy_from_slice(&bytes);
+    Ok(Status::Ok)
+}
+
+/// fmi2DeSerializeFMUstate, fmi3DeserializeFMUState: a state from `size` bytes made by the
+/// serialize function (checked: [`super::serialize::deserialize`], [`SavedState::check`] at
+/// restore) into `*out`, as [`get_into`] stores it.
+///
+/// # Safety
+/// `bytes` is NULL or has `size` readable bytes; `out` as for [`get_into`].
+pub unsafe fn deserialize_into(
+    bytes: *const u8,
+    size: usize,
+    out: *mut *mut c_void,
+    arg: &'static str,
+) -> FmiResult<Status> {
+    if out.is_null() {
+        return Err(FmiError::NullPointer { arg });
+    }
+    if bytes.is_null() {
+        return Err(FmiError::NullPointer { arg: "serializedState" });
+    }
+    // SAFETY: bytes is non-null with size readable bytes (the contract above).
+    let st = super::serialize::deserialize(unsafe { std::slice::from_raw_parts(bytes, size) })?;
+    // SAFETY: out is non-null and as for get_into (the contract above).
+    unsafe { store_state(out, st) };
+    Ok(Status::Ok)
+}
+
+/// The saved state behind `p`, if it is a live one (`arg`: the argument's name, for the message).
 ///
 /// # Safety
 /// `p` is NULL or an FMU state (fmi2FMUstate, fmi3FMUState) made by this FMU's get or deserialize
 /// and not freed, not used by another thread during the call.
-pub unsafe fn saved_state<'a>(p: *mut std::ffi::c_void) -> FmiResult<&'a mut SavedState> {
+unsafe fn saved_state<'a>(p: *mut c_void, arg: &'static str) -> FmiResult<&'a mut SavedState> {
     if p.is_null() {
-        return Err(FmiError::NullPointer { arg: "FMUstate" });
+        return Err(FmiError::NullPointer { arg });
     }
     // SAFETY: p is non-null and points to a SavedState made by this FMU (the contract above).
     let s = unsafe { &mut *(p as *mut SavedState) };
@@ -188,7 +302,7 @@ pub unsafe fn saved_state<'a>(p: *mut std::ffi::c_void) -> FmiResult<&'a mut Sav
 /// `out` is non-null and writable; `*out` is NULL, a live state of this FMU, or (as the standard
 /// allows the master to pass any value there for a new state) a pointer that is not dereferenced
 /// unless it is non-null.
-pub unsafe fn store_state(out: *mut *mut std::ffi::c_void, st: SavedState) {
+unsafe fn store_state(out: *mut *mut c_void, st: SavedState) {
     // SAFETY: out is non-null and writable (the contract above).
     let cur = unsafe { *out };
     // SAFETY: a non-null *out is a state of this FMU (the contract above); its magic tells
@@ -198,6 +312,6 @@ pub unsafe fn store_state(out: *mut *mut std::ffi::c_void, st: SavedState) {
         unsafe { *(cur as *mut SavedState) = st };
     } else {
         // SAFETY: out is writable (the contract above).
-        unsafe { *out = Box::into_raw(Box::new(st)) as *mut std::ffi::c_void };
+        unsafe { *out = Box::into_raw(Box::new(st)) as *mut c_void };
     }
 }

@@ -517,6 +517,18 @@ fn serialized_state_continues_bit_for_bit_in_a_fresh_instance() {
         assert_eq!(fmi2SetFMUstate(a.c, st), OK);
         assert_eq!(run(&a, 0.6, 100), ref_rows);
         assert_eq!(fmi2FreeFMUstate(a.c, &mut st), OK);
+        assert!(st.is_null());
+        // NULL states: the argument named as the FMI 2.0 signature names it; freeing NULL is a no-op
+        assert_eq!(fmi2FreeFMUstate(a.c, &mut st), OK);
+        assert_eq!(fmi2FreeFMUstate(a.c, std::ptr::null_mut()), OK);
+        assert_eq!(fmi2SetFMUstate(a.c, st), ERROR);
+        assert!(a.last_error().contains("argument FMUstate is NULL"), "{}", a.last_error());
+    }
+    let a = Fmu::new();
+    a.init(0.0, None);
+    unsafe {
+        assert_eq!(fmi2GetFMUstate(a.c, std::ptr::null_mut()), ERROR);
+        assert!(a.last_error().contains("argument FMUstate is NULL"), "{}", a.last_error());
     }
 
     // a state saved before initialization restores initializationMode

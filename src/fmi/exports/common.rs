@@ -18,12 +18,11 @@ use sys::{
     fmi2String, fmi2Type, fmi2ValueReference,
 };
 
-use crate::fmi::boundary::{guarded, instance, slice, slice_mut, write_out, ERROR, OK};
+use crate::fmi::boundary::{guarded, instance, slice, slice_mut, ERROR, OK};
 use crate::fmi::error::{quoted, FmiError};
-use crate::fmi::fmu_state::{saved_state, store_state, SavedState};
+use crate::fmi::fmu_state;
 use crate::fmi::instance::Instance;
 use crate::fmi::logger::{LogCat, Logger};
-use crate::fmi::serialize;
 use crate::fmi::state::{allowed, Interface, Status};
 use crate::fmi::values::Family;
 use crate::model_description;
@@ -454,8 +453,11 @@ pub unsafe extern "C" fn fmi2SetString(
 }
 
 // ================================================================================================
-// FMU state
+// FMU state (the bodies are the layer's, shared with FMI 3.0: `fmu_state`)
 // ================================================================================================
+
+/// The state argument's name in the FMI 2.0 signatures.
+const ARG: &str = "FMUstate";
 
 /// fmi2GetFMUstate: save into `*FMUstate` (a new state, or the live one there).
 ///
@@ -463,17 +465,8 @@ pub unsafe extern "C" fn fmi2SetString(
 /// The module's contract; `FMUstate` points to an fmi2FMUstate that is NULL or a live state.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    // SAFETY: the contract for c and FMUstate; guarded checks c, FMUstate is checked for NULL.
-    unsafe {
-        guarded(c, "fmi2GetFMUstate", allowed::FMU_STATE, String::new, |i| {
-            if FMUstate.is_null() {
-                return Err(FmiError::NullPointer { arg: "FMUstate" });
-            }
-            let st = i.save()?;
-            store_state(FMUstate, st);
-            Ok(Status::Ok)
-        })
-    }
+    // SAFETY: the contract for c and FMUstate; guarded checks c, get_into checks FMUstate.
+    unsafe { guarded(c, "fmi2GetFMUstate", allowed::FMU_STATE, String::new, |i| fmu_state::get_into(i, FMUstate, ARG)) }
 }
 
 /// fmi2SetFMUstate: continue from a saved state.
@@ -482,15 +475,8 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FM
 /// The module's contract; `FMUstate` is a live state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    // SAFETY: the contract for c and FMUstate, checked by guarded and saved_state.
-    unsafe {
-        guarded(c, "fmi2SetFMUstate", allowed::FMU_STATE, String::new, |i| {
-            let st = *saved_state(FMUstate)?;
-            i.restore(&st)?;
-            i.say(OK, LogCat::All, &format!("restored, t = {} s, state {}", i.time(), i.s.phase.name()));
-            Ok(Status::Ok)
-        })
-    }
+    // SAFETY: the contract for c and FMUstate, checked by guarded and set_from.
+    unsafe { guarded(c, "fmi2SetFMUstate", allowed::FMU_STATE, String::new, |i| fmu_state::set_from(i, FMUstate, ARG)) }
 }
 
 /// fmi2FreeFMUstate: free `*FMUstate` and set it to NULL (NULL is ignored).
@@ -499,19 +485,8 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 /// The module's contract; `FMUstate` is NULL or points to NULL or a live state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    // SAFETY: the contract for c and FMUstate; each pointer is checked before it is followed.
-    unsafe {
-        guarded(c, "fmi2FreeFMUstate", allowed::FMU_STATE, String::new, |_| {
-            if FMUstate.is_null() || (*FMUstate).is_null() {
-                return Ok(Status::Ok);
-            }
-            let s = saved_state(*FMUstate)?;
-            s.magic = 0;
-            drop(Box::from_raw(s as *mut SavedState));
-            *FMUstate = std::ptr::null_mut();
-            Ok(Status::Ok)
-        })
-    }
+    // SAFETY: the contract for c and FMUstate; free_at checks each pointer before it follows it.
+    unsafe { guarded(c, "fmi2FreeFMUstate", allowed::FMU_STATE, String::new, |_| fmu_state::free_at(FMUstate, ARG)) }
 }
 
 /// fmi2SerializedFMUstateSize.
@@ -524,12 +499,10 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    // SAFETY: the contract for c, FMUstate and size, checked by guarded, saved_state, write_out.
+    // SAFETY: the contract for c, FMUstate and size, checked by guarded and serialized_size.
     unsafe {
         guarded(c, "fmi2SerializedFMUstateSize", allowed::FMU_STATE, String::new, |_| {
-            let s = saved_state(FMUstate)?;
-            write_out(size, serialize::serialize(s).len(), "size")?;
-            Ok(Status::Ok)
+            fmu_state::serialized_size(FMUstate, size, ARG)
         })
     }
 }
@@ -545,24 +518,15 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    // SAFETY: the contract for c, FMUstate and the buffer; checked by guarded, saved_state,
-    // slice_mut; at most `size` bytes are written.
+    // SAFETY: the contract for c, FMUstate and the buffer (fmi2Byte is one byte); checked by
+    // guarded and serialize_into, which writes at most `size` bytes.
     unsafe {
         guarded(
             c,
             "fmi2SerializeFMUstate",
             allowed::FMU_STATE,
             || format!("size = {size}"),
-            |_| {
-                let s = saved_state(FMUstate)?;
-                let bytes = serialize::serialize(s);
-                if size < bytes.len() {
-                    return Err(FmiError::BufferTooSmall { size, needed: bytes.len() });
-                }
-                let out = slice_mut(serializedState as *mut u8, bytes.len(), "serializedState")?;
-                out.copy_from_slice(&bytes);
-                Ok(Status::Ok)
-            },
+            |_| fmu_state::serialize_into(FMUstate, serializedState as *mut u8, size, ARG),
         )
     }
 }
@@ -578,25 +542,15 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    // SAFETY: the contract for c and the pointers; checked by guarded and for NULL.
+    // SAFETY: the contract for c and the pointers (fmi2Byte is one byte); checked by guarded and
+    // deserialize_into.
     unsafe {
         guarded(
             c,
             "fmi2DeSerializeFMUstate",
             allowed::FMU_STATE,
             || format!("size = {size}"),
-            |_| {
-                if FMUstate.is_null() {
-                    return Err(FmiError::NullPointer { arg: "FMUstate" });
-                }
-                if serializedState.is_null() {
-                    return Err(FmiError::NullPointer { arg: "serializedState" });
-                }
-                let bytes = std::slice::from_raw_parts(serializedState as *const u8, size);
-                let st = serialize::deserialize(bytes)?;
-                store_state(FMUstate, st);
-                Ok(Status::Ok)
-            },
+            |_| fmu_state::deserialize_into(serializedState as *const u8, size, FMUstate, ARG),
         )
     }
 }
