@@ -10,7 +10,6 @@
 //! importer (a dangling pointer, a short array) cannot be checked.
 
 #![allow(non_snake_case)]
-#![allow(clippy::missing_safety_doc)] // the module's contract above, for every function
 
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -78,6 +77,11 @@ pub unsafe extern "C" fn fmi3GetVersion() -> *const c_char {
 }
 
 /// fmi3SetDebugLogging: switch log categories (all when `nCategories` is 0).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `categories` is NULL or points to what the FMI 3.0 standard says (an array: as many
+/// elements as its count gives).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetDebugLogging(
     instance: fmi3Instance,
@@ -165,6 +169,11 @@ unsafe fn instantiate(
 }
 
 /// fmi3InstantiateModelExchange.
+///
+/// # Safety
+/// The module's contract: `instanceName` and `instantiationToken` are NULL or NUL-terminated
+/// strings; `logMessage` is NULL or a function of the standard's type; `instanceEnvironment` is
+/// only passed back to the master's callbacks.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     instanceName: fmi3String,
@@ -192,6 +201,11 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
 
 /// fmi3InstantiateCoSimulation: without event mode (hasEventMode = false), so eventModeUsed must
 /// be false; the FMU never returns early and calls no intermediate update.
+///
+/// # Safety
+/// The module's contract: `instanceName` and `instantiationToken` are NULL or NUL-terminated
+/// strings; `logMessage` and `intermediateUpdate` are NULL or a function of the standard's type;
+/// `instanceEnvironment` is only passed back to the master's callbacks.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     instanceName: fmi3String,
@@ -241,6 +255,11 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
 }
 
 /// fmi3InstantiateScheduledExecution: not provided (no ScheduledExecution element): NULL.
+///
+/// # Safety
+/// The module's contract: `instanceName` and `instantiationToken` are NULL or NUL-terminated
+/// strings; `logMessage` is NULL or a function of the standard's type; `instanceEnvironment` is
+/// only passed back to the master's callbacks.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     instanceName: fmi3String,
@@ -270,6 +289,10 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 }
 
 /// fmi3FreeInstance: free the instance (NULL and freed instances are ignored).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
@@ -289,6 +312,10 @@ pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
 // ================================================================================================
 
 /// fmi3EnterInitializationMode: the experiment's times (fmi2SetupExperiment's arguments in FMI 2.0).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterInitializationMode(
     instance: fmi3Instance,
@@ -320,6 +347,10 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
 }
 
 /// fmi3ExitInitializationMode: Co-Simulation goes to Step Mode, Model Exchange to Event Mode.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the contract for instance, checked by guarded.
@@ -332,6 +363,10 @@ pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> f
 
 /// fmi3EnterEventMode: Model Exchange, and Co-Simulation with eventModeUsed (else fmi3Error with
 /// the reason).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the contract for instance, checked by guarded.
@@ -349,6 +384,10 @@ pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Statu
 }
 
 /// fmi3Terminate.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the contract for instance, checked by guarded.
@@ -356,6 +395,10 @@ pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
 }
 
 /// fmi3Reset: back to a fresh instance of the same interface.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the contract for instance, checked by guarded.
@@ -366,6 +409,12 @@ pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
 /// of an event was applied where it was located). Model Exchange: apply the due mode transitions. The
 /// update iterates to a fixed point itself, so discreteStatesNeedUpdate is always false; there are
 /// no time events and the nominals never change.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `discreteStatesNeedUpdate`, `terminateSimulation`, `nominalsOfContinuousStatesChanged`,
+/// `valuesOfContinuousStatesChanged`, `nextEventTimeDefined` and `nextEventTime` are NULL or point
+/// to what the FMI 3.0 standard says.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     instance: fmi3Instance,
@@ -407,6 +456,10 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
 }
 
 /// fmi3EvaluateDiscreteStates: not provided (providesEvaluateDiscreteStates = false).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the contract for instance.
@@ -509,6 +562,11 @@ unsafe fn set_impl<T: Copy>(
 macro_rules! get_set {
     ($get:ident, $set:ident, $t:ty, $fam:expr, $mask:expr, $to:expr, $from:expr) => {
         #[doc = concat!(stringify!($get), " (", stringify!($t), ").")]
+        ///
+        /// # Safety
+        /// The module's contract: `instance` is NULL or a live instance of this FMU, used by one
+        /// thread at a time; `valueReferences` and `values` are NULL or point to what the FMI 3.0
+        /// standard says (arrays: as many elements as their counts give).
         #[no_mangle]
         pub unsafe extern "C" fn $get(
             instance: fmi3Instance,
@@ -524,6 +582,11 @@ macro_rules! get_set {
         }
 
         #[doc = concat!(stringify!($set), " (", stringify!($t), ").")]
+        ///
+        /// # Safety
+        /// The module's contract: `instance` is NULL or a live instance of this FMU, used by one
+        /// thread at a time; `valueReferences` and `values` are NULL or point to what the FMI 3.0
+        /// standard says (arrays: as many elements as their counts give).
         #[no_mangle]
         pub unsafe extern "C" fn $set(
             instance: fmi3Instance,
@@ -585,6 +648,11 @@ get_set!(fmi3GetString, fmi3SetString, fmi3String, Family::Other("String"), allo
 ));
 
 /// fmi3GetBinary: there are no Binary variables.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `valueReferences` and `values` are NULL or point to what the FMI 3.0 standard says
+/// (arrays: as many elements as their counts give).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetBinary(
     instance: fmi3Instance,
@@ -610,6 +678,11 @@ pub unsafe extern "C" fn fmi3GetBinary(
 }
 
 /// fmi3SetBinary: there are no Binary variables.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `valueReferences` and `values` are NULL or point to what the FMI 3.0 standard says
+/// (arrays: as many elements as their counts give).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetBinary(
     instance: fmi3Instance,
@@ -636,6 +709,10 @@ pub unsafe extern "C" fn fmi3SetBinary(
 }
 
 /// fmi3GetClock: no clocks.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetClock(
     instance: fmi3Instance,
@@ -648,6 +725,10 @@ pub unsafe extern "C" fn fmi3GetClock(
 }
 
 /// fmi3SetClock: no clocks.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetClock(
     instance: fmi3Instance,
@@ -663,6 +744,10 @@ pub unsafe extern "C" fn fmi3SetClock(
 macro_rules! no_clock_fn {
     ($name:ident, $( $arg:ident : $t:ty ),*) => {
         #[doc = concat!(stringify!($name), ": no clocks (fmi3Error).")]
+        ///
+        /// # Safety
+        /// The module's contract: `instance` is NULL or a live instance of this FMU, used by one
+        /// thread at a time (the other arguments are not read).
         #[no_mangle]
         pub unsafe extern "C" fn $name(instance: fmi3Instance, $( $arg: $t ),*) -> fmi3Status {
             // SAFETY: the contract for instance.
@@ -694,6 +779,10 @@ const NO_PER_ELEMENT: &str = "not provided (providesPerElementDependencies = fal
      and the modelDescription's ModelStructure lists the dependencies";
 
 /// fmi3GetNumberOfVariableDependencies: not provided (the ModelStructure has them).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
     instance: fmi3Instance,
@@ -705,6 +794,10 @@ pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
 }
 
 /// fmi3GetVariableDependencies: not provided (the ModelStructure has them).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetVariableDependencies(
     instance: fmi3Instance,
@@ -720,6 +813,10 @@ pub unsafe extern "C" fn fmi3GetVariableDependencies(
 }
 
 /// fmi3EnterConfigurationMode: there are no structural parameters.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the contract for instance.
@@ -734,6 +831,10 @@ pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> f
 }
 
 /// fmi3ExitConfigurationMode: configuration mode is never entered (not allowed in any state).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the contract for instance.
@@ -755,6 +856,10 @@ pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fm
 const ARG: &str = "FMUState";
 
 /// fmi3GetFMUState: save into `*FMUState` (a new state, or the live one there).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `FMUState` is NULL or points to an fmi3FMUState that is NULL or a state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     // SAFETY: the contract for instance and FMUState; guarded checks instance, get_into FMUState.
@@ -764,6 +869,10 @@ pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut 
 }
 
 /// fmi3SetFMUState: continue from a saved state.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `FMUState` is NULL or a live state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
     // SAFETY: the contract for instance and FMUState, checked by guarded and set_from.
@@ -773,6 +882,10 @@ pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3F
 }
 
 /// fmi3FreeFMUState: free `*FMUState` and set it to NULL (NULL is ignored).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `FMUState` is NULL or points to NULL or to a live state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     // SAFETY: the contract for instance and FMUState; free_at checks each pointer before it
@@ -783,6 +896,10 @@ pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut
 }
 
 /// fmi3SerializedFMUStateSize.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `FMUState` is NULL or a live state of this FMU; `size` is NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     instance: fmi3Instance,
@@ -799,6 +916,11 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
 
 /// fmi3SerializeFMUState: the state's bytes (the checksummed format of docs/development.md, the
 /// same as the FMI 2.0 FMU's) into `serializedState` (`size` bytes available).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `FMUState` is NULL or a live state of this FMU; `serializedState` is NULL or has `size`
+/// writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializeFMUState(
     instance: fmi3Instance,
@@ -820,6 +942,11 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
 }
 
 /// fmi3DeserializeFMUState: a state from bytes made by fmi3SerializeFMUState (checked).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `serializedState` is NULL or has `size` readable bytes; `FMUState` is NULL or points to
+/// an fmi3FMUState that is NULL or a state of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3DeserializeFMUState(
     instance: fmi3Instance,
@@ -845,6 +972,11 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
 
 /// fmi3GetDirectionalDerivative: sensitivity = J * seed (unknowns: outputs and state
 /// derivatives; knowns: inputs and, in Model Exchange, the states). Exact, in the current mode.
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `unknowns`, `knowns`, `seed` and `sensitivity` are NULL or point to what the FMI 3.0
+/// standard says (arrays: as many elements as their counts give).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
     instance: fmi3Instance,
@@ -881,6 +1013,11 @@ pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
 
 /// fmi3GetAdjointDerivative: sensitivity = seed^T * J (one seed per unknown, one sensitivity
 /// per known).
+///
+/// # Safety
+/// The module's contract: `instance` is NULL or a live instance of this FMU, used by one thread at
+/// a time; `unknowns`, `knowns`, `seed` and `sensitivity` are NULL or point to what the FMI 3.0
+/// standard says (arrays: as many elements as their counts give).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetAdjointDerivative(
     instance: fmi3Instance,

@@ -3,7 +3,6 @@
 //! [`hydraulic_actuator::fmi::cosim3`]), fmi3EnterStepMode and fmi3GetOutputDerivatives. The safety contract is that of [`crate::common`]: the standard's.
 
 #![allow(non_snake_case)]
-#![allow(clippy::missing_safety_doc)] // the contract of crate::common, for every function
 
 use fmi_sys::fmi3 as sys;
 use sys::{fmi3Boolean, fmi3Float64, fmi3Instance, fmi3Int32, fmi3Status, fmi3ValueReference};
@@ -23,6 +22,11 @@ use crate::common::check_n_values;
 /// where earlyReturnAllowed, and with eventModeUsed and earlyReturnAllowed returns early with
 /// `eventHandlingNeeded`. `lastSuccessfulTime` is the time reached, also when the step is
 /// discarded.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `eventHandlingNeeded`, `terminateSimulation`, `earlyReturn` and
+/// `lastSuccessfulTime` are NULL or point to what the FMI 3.0 standard says.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3DoStep(
     instance: fmi3Instance,
@@ -107,6 +111,10 @@ pub unsafe extern "C" fn fmi3DoStep(
 }
 
 /// fmi3EnterStepMode: from Co-Simulation Event Mode (entered only with eventModeUsed).
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the contract for instance, checked by guarded.
@@ -119,6 +127,11 @@ pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status
 }
 
 /// fmi3GetOutputDerivatives (order 1, exact along the trajectory).
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `valueReferences`, `orders` and `values` are NULL or point to what the FMI
+/// 3.0 standard says (arrays: as many elements as their counts give).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetOutputDerivatives(
     instance: fmi3Instance,

@@ -3,7 +3,6 @@
 //! [`crate::common`]). The safety contract is that of [`crate::common`]: the standard's.
 
 #![allow(non_snake_case)]
-#![allow(clippy::missing_safety_doc)] // the contract of crate::common, for every function
 
 use fmi_sys::fmi3 as sys;
 use sys::{fmi3Boolean, fmi3Float64, fmi3Instance, fmi3Status};
@@ -16,6 +15,10 @@ use hydraulic_actuator::model::actuator::ME_STATES;
 use hydraulic_actuator::variables::N_EVENT_INDICATORS;
 
 /// fmi3EnterContinuousTimeMode.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
     // SAFETY: the contract for instance, checked by guarded.
@@ -28,6 +31,11 @@ pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> 
 
 /// fmi3CompletedIntegratorStep: no step events (every event is a state event or an input
 /// change); warns when a chamber pressure is below absolute vacuum.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `enterEventMode` and `terminateSimulation` are NULL or point to what the
+/// FMI 3.0 standard says.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
     instance: fmi3Instance,
@@ -58,6 +66,10 @@ pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
 }
 
 /// fmi3SetTime.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
     // SAFETY: the contract for instance, checked by guarded.
@@ -65,6 +77,11 @@ pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) 
 }
 
 /// fmi3SetContinuousStates.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `continuousStates` is NULL or points to what the FMI 3.0 standard says (an
+/// array: as many elements as its count gives).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetContinuousStates(
     instance: fmi3Instance,
@@ -129,6 +146,11 @@ unsafe fn get_vector<const N: usize>(
 }
 
 /// fmi3GetContinuousStateDerivatives.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `derivatives` is NULL or points to what the FMI 3.0 standard says (an
+/// array: as many elements as its count gives).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
     instance: fmi3Instance,
@@ -150,6 +172,11 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
 }
 
 /// fmi3GetEventIndicators.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `eventIndicators` is NULL or points to what the FMI 3.0 standard says (an
+/// array: as many elements as its count gives).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetEventIndicators(
     instance: fmi3Instance,
@@ -171,6 +198,11 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
 }
 
 /// fmi3GetContinuousStates.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `continuousStates` is NULL or points to what the FMI 3.0 standard says (an
+/// array: as many elements as its count gives).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetContinuousStates(
     instance: fmi3Instance,
@@ -192,6 +224,11 @@ pub unsafe extern "C" fn fmi3GetContinuousStates(
 }
 
 /// fmi3GetNominalsOfContinuousStates.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `nominals` is NULL or points to what the FMI 3.0 standard says (an array:
+/// as many elements as its count gives).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
     instance: fmi3Instance,
@@ -227,6 +264,11 @@ unsafe fn get_number(instance: fmi3Instance, func: &'static str, out: *mut usize
 }
 
 /// fmi3GetNumberOfEventIndicators: 4, in every configuration.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `nEventIndicators` is NULL or points to what the FMI 3.0 standard says (an
+/// array: as many elements as its count gives).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
     instance: fmi3Instance,
@@ -237,6 +279,11 @@ pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(
 }
 
 /// fmi3GetNumberOfContinuousStates: 4, in every configuration.
+///
+/// # Safety
+/// The contract of [`crate::common`]: `instance` is NULL or a live instance of this FMU, used by
+/// one thread at a time; `nContinuousStates` is NULL or points to what the FMI 3.0 standard says
+/// (an array: as many elements as its count gives).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(
     instance: fmi3Instance,
