@@ -21,7 +21,7 @@ use sys::{
     fmi3LogMessageCallback, fmi3Status, fmi3String, fmi3UInt16, fmi3UInt32, fmi3UInt64, fmi3UInt8, fmi3ValueReference,
 };
 
-use hydraulic_actuator::fmi::boundary::{guarded, instance as live_instance, slice, slice_mut, write_out, ERROR, OK};
+use hydraulic_actuator::fmi::boundary::{free_instance, guarded, slice, slice_mut, write_out, ERROR, OK};
 use hydraulic_actuator::fmi::cosim3::Cs3Options;
 use hydraulic_actuator::fmi::error::{FmiError, FmiResult};
 use hydraulic_actuator::fmi::fmu_state;
@@ -295,16 +295,8 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
 /// a time.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: the contract for instance.
-        if let Some(i) = unsafe { live_instance(instance) } {
-            i.log.log(OK, LogCat::All, "fmi3FreeInstance()");
-            i.invalidate();
-            // SAFETY: instance came from Box::into_raw in instantiate and is alive (checked
-            // above); the reference i is not used after this.
-            drop(unsafe { Box::from_raw(instance as *mut Instance) });
-        }
-    }));
+    // SAFETY: the contract for instance.
+    unsafe { free_instance(instance, "fmi3FreeInstance") }
 }
 
 // ================================================================================================

@@ -7,9 +7,8 @@
 use fmi_sys::fmi3 as sys;
 use sys::{fmi3Boolean, fmi3Float64, fmi3Instance, fmi3Status};
 
-use hydraulic_actuator::fmi::boundary::{guarded, slice, slice_mut, write_out};
-use hydraulic_actuator::fmi::error::{FmiError, FmiResult};
-use hydraulic_actuator::fmi::instance::Instance;
+use hydraulic_actuator::fmi::boundary::{get_vector, guarded, slice, write_out};
+use hydraulic_actuator::fmi::error::FmiError;
 use hydraulic_actuator::fmi::state::{allowed3 as allowed, Status};
 use hydraulic_actuator::model::actuator::ME_STATES;
 use hydraulic_actuator::variables::N_EVENT_INDICATORS;
@@ -112,39 +111,6 @@ pub unsafe extern "C" fn fmi3SetContinuousStates(
     }
 }
 
-/// The ME getters of a fixed-size real vector: pointer and size checks, then copy.
-///
-/// # Safety
-/// The standard's contract for `instance`; `out` has `n` writable elements.
-unsafe fn get_vector<const N: usize>(
-    instance: fmi3Instance,
-    func: &'static str,
-    mask: u16,
-    arg: &'static str,
-    out: *mut fmi3Float64,
-    n: usize,
-    get: impl FnOnce(&Instance, usize) -> FmiResult<[f64; N]>,
-) -> fmi3Status {
-    // SAFETY: the contract for instance and out; guarded checks instance, out is checked for
-    // NULL and its length against the model's before anything is written.
-    unsafe {
-        guarded(
-            instance,
-            func,
-            mask,
-            || format!("n = {n}"),
-            |i| {
-                if out.is_null() {
-                    return Err(FmiError::NullPointer { arg });
-                }
-                let vals = get(i, n)?;
-                slice_mut(out, n, arg)?.copy_from_slice(&vals);
-                Ok(Status::Ok)
-            },
-        )
-    }
-}
-
 /// fmi3GetContinuousStateDerivatives.
 ///
 /// # Safety
@@ -165,6 +131,7 @@ pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
             allowed::GET_DERIVATIVES,
             "derivatives",
             derivatives,
+            "nContinuousStates",
             nContinuousStates,
             |i, n| i.get_derivatives(n),
         )
@@ -191,6 +158,7 @@ pub unsafe extern "C" fn fmi3GetEventIndicators(
             allowed::GET_EVENT_INDICATORS,
             "eventIndicators",
             eventIndicators,
+            "nEventIndicators",
             nEventIndicators,
             |i, n| i.get_event_indicators(n),
         )
@@ -217,6 +185,7 @@ pub unsafe extern "C" fn fmi3GetContinuousStates(
             allowed::GET_CONTINUOUS_STATES,
             "continuousStates",
             continuousStates,
+            "nContinuousStates",
             nContinuousStates,
             |i, n| i.get_continuous_states(n),
         )
@@ -243,6 +212,7 @@ pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
             allowed::GET_NOMINALS,
             "nominals",
             nominals,
+            "nContinuousStates",
             nContinuousStates,
             |i, n| i.get_nominals(n),
         )

@@ -804,6 +804,31 @@ fn logging_by_category() {
     }
 }
 
+/// The layer's shared vector getter and instance release, as FMI 3.0 names their arguments in
+/// logAll and in errors.
+#[test]
+fn vector_getters_and_free_instance_log_in_fmi3_terms() {
+    let mut f = Fmu::new(Kind::Me);
+    unsafe {
+        assert_eq!(fmi3EnterInitializationMode(f.c, false, 0.0, 0.0, false, 0.0), OK);
+        let mut x = [0.0; 4];
+        assert_eq!(fmi3GetContinuousStates(f.c, x.as_mut_ptr(), 4), OK, "{}", f.last_error());
+        let all = f.messages("logAll");
+        assert!(all.iter().any(|m| m == "fmi3GetContinuousStates(nContinuousStates = 4)"), "{all:?}");
+        let mut z = [0.0; 1];
+        assert_eq!(fmi3GetEventIndicators(f.c, z.as_mut_ptr(), 1), ERROR);
+        let all = f.messages("logAll");
+        assert!(all.iter().any(|m| m == "fmi3GetEventIndicators(nEventIndicators = 1)"), "{all:?}");
+        let f2 = Fmu::new(Kind::Me);
+        assert_eq!(fmi3EnterInitializationMode(f2.c, false, 0.0, 0.0, false, 0.0), OK);
+        assert_eq!(fmi3GetNominalsOfContinuousStates(f2.c, std::ptr::null_mut(), 4), ERROR);
+        assert!(f2.last_error().contains("argument nominals is NULL"), "{}", f2.last_error());
+        fmi3FreeInstance(f.c);
+        assert!(f.messages("logAll").iter().any(|m| m == "fmi3FreeInstance()"));
+        f.c = std::ptr::null_mut(); // freed: the Drop's fmi3FreeInstance(NULL) is ignored
+    }
+}
+
 // ------------------------------------------------------------------------------------------------
 // FMU states
 // ------------------------------------------------------------------------------------------------

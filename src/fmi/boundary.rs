@@ -122,6 +122,61 @@ pub unsafe fn guarded(
     }
 }
 
+/// fmi2FreeInstance, fmi3FreeInstance (`func`): free the instance `c`, logged under logAll; NULL
+/// and freed instances are ignored.
+///
+/// # Safety
+/// As [`instance`] for `c`; no call on `c` may follow.
+pub unsafe fn free_instance(c: fmi2Component, func: &'static str) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: the contract for c.
+        if let Some(i) = unsafe { instance(c) } {
+            i.log.log(OK, LogCat::All, &format!("{func}()"));
+            i.invalidate();
+            // SAFETY: c came from Box::into_raw at instantiation and is alive (checked above);
+            // the reference i is not used after this.
+            drop(unsafe { Box::from_raw(c as *mut Instance) });
+        }
+    }));
+}
+
+/// The Model Exchange getters of a fixed-size real vector, of both versions (`func`): `out`
+/// checked for NULL, the length `n` (the argument named `count`) checked by `get` against the
+/// model's before anything is written, then the copy.
+///
+/// # Safety
+/// As [`instance`] for `c`; a non-null `out` has `n` writable elements.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn get_vector<const N: usize>(
+    c: fmi2Component,
+    func: &'static str,
+    mask: u16,
+    arg: &'static str,
+    out: *mut f64,
+    count: &'static str,
+    n: usize,
+    get: impl FnOnce(&Instance, usize) -> FmiResult<[f64; N]>,
+) -> fmi2Status {
+    // SAFETY: the contract for c and out; guarded checks c, out is checked for NULL and its
+    // length against the model's before anything is written.
+    unsafe {
+        guarded(
+            c,
+            func,
+            mask,
+            || format!("{count} = {n}"),
+            |i| {
+                if out.is_null() {
+                    return Err(FmiError::NullPointer { arg });
+                }
+                let vals = get(i, n)?;
+                slice_mut(out, n, arg)?.copy_from_slice(&vals);
+                Ok(Status::Ok)
+            },
+        )
+    }
+}
+
 /// A slice from a C array of `n` elements; NULL is allowed only for n = 0.
 ///
 /// # Safety

@@ -18,7 +18,7 @@ use sys::{
     fmi2String, fmi2Type, fmi2ValueReference,
 };
 
-use crate::fmi::boundary::{guarded, instance, slice, slice_mut, ERROR, OK};
+use crate::fmi::boundary::{free_instance, guarded, slice, slice_mut, ERROR, OK};
 use crate::fmi::error::{quoted, FmiError};
 use crate::fmi::fmu_state;
 use crate::fmi::instance::Instance;
@@ -156,16 +156,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// The module's contract for `c`; no call on `c` may follow.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: the contract for c.
-        if let Some(i) = unsafe { instance(c) } {
-            i.log.log(OK, LogCat::All, "fmi2FreeInstance()");
-            i.invalidate();
-            // SAFETY: c came from Box::into_raw in fmi2Instantiate and is alive (checked above);
-            // the reference i is not used after this.
-            drop(unsafe { Box::from_raw(c as *mut Instance) });
-        }
-    }));
+    // SAFETY: the contract for c.
+    unsafe { free_instance(c, "fmi2FreeInstance") }
 }
 
 // ================================================================================================

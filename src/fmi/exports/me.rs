@@ -6,9 +6,8 @@
 use fmi_sys::fmi2 as sys;
 use sys::{fmi2Boolean, fmi2Component, fmi2EventInfo, fmi2Real, fmi2Status};
 
-use crate::fmi::boundary::{guarded, slice, slice_mut, write_out};
-use crate::fmi::error::{FmiError, FmiResult};
-use crate::fmi::instance::Instance;
+use crate::fmi::boundary::{get_vector, guarded, slice, write_out};
+use crate::fmi::error::FmiError;
 use crate::fmi::state::{allowed, Status};
 
 /// fmi2EnterEventMode.
@@ -129,39 +128,6 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi
     }
 }
 
-/// The ME getters of a fixed-size real vector: pointer and size checks, then copy.
-///
-/// # Safety
-/// The standard's contract for `c`; `out` has `n` writable elements.
-unsafe fn get_vector<const N: usize>(
-    c: fmi2Component,
-    func: &'static str,
-    mask: u16,
-    arg: &'static str,
-    out: *mut fmi2Real,
-    n: usize,
-    get: impl FnOnce(&Instance, usize) -> FmiResult<[f64; N]>,
-) -> fmi2Status {
-    // SAFETY: the contract for c and out; guarded checks c, out is checked for NULL and its
-    // length against the model's before anything is written.
-    unsafe {
-        guarded(
-            c,
-            func,
-            mask,
-            || format!("{} = {n}", if arg == "eventIndicators" { "ni" } else { "nx" }),
-            |i| {
-                if out.is_null() {
-                    return Err(FmiError::NullPointer { arg });
-                }
-                let vals = get(i, n)?;
-                slice_mut(out, n, arg)?.copy_from_slice(&vals);
-                Ok(Status::Ok)
-            },
-        )
-    }
-}
-
 /// fmi2GetDerivatives.
 ///
 /// # Safety
@@ -170,7 +136,7 @@ unsafe fn get_vector<const N: usize>(
 pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
     // SAFETY: the same contract as get_vector's.
     unsafe {
-        get_vector(c, "fmi2GetDerivatives", allowed::GET_DERIVATIVES, "derivatives", derivatives, nx, |i, n| {
+        get_vector(c, "fmi2GetDerivatives", allowed::GET_DERIVATIVES, "derivatives", derivatives, "nx", nx, |i, n| {
             i.get_derivatives(n)
         })
     }
@@ -194,6 +160,7 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
             allowed::GET_EVENT_INDICATORS,
             "eventIndicators",
             eventIndicators,
+            "ni",
             ni,
             |i, n| i.get_event_indicators(n),
         )
@@ -208,7 +175,7 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
 pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
     // SAFETY: the same contract as get_vector's.
     unsafe {
-        get_vector(c, "fmi2GetContinuousStates", allowed::GET_CONTINUOUS_STATES, "x", x, nx, |i, n| {
+        get_vector(c, "fmi2GetContinuousStates", allowed::GET_CONTINUOUS_STATES, "x", x, "nx", nx, |i, n| {
             i.get_continuous_states(n)
         })
     }
@@ -226,8 +193,15 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
 ) -> fmi2Status {
     // SAFETY: the same contract as get_vector's.
     unsafe {
-        get_vector(c, "fmi2GetNominalsOfContinuousStates", allowed::GET_NOMINALS, "x_nominal", x_nominal, nx, |i, n| {
-            i.get_nominals(n)
-        })
+        get_vector(
+            c,
+            "fmi2GetNominalsOfContinuousStates",
+            allowed::GET_NOMINALS,
+            "x_nominal",
+            x_nominal,
+            "nx",
+            nx,
+            |i, n| i.get_nominals(n),
+        )
     }
 }
