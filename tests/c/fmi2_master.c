@@ -69,6 +69,14 @@ typedef fmi2Status (*CompletedIntegratorStep)(fmi2Component, fmi2Boolean, fmi2Bo
 typedef fmi2Status (*SetTime)(fmi2Component, fmi2Real);
 typedef fmi2Status (*SetStates)(fmi2Component, const fmi2Real *, size_t);
 typedef fmi2Status (*GetVector)(fmi2Component, fmi2Real *, size_t);
+typedef void *fmi2FMUstate;
+typedef char fmi2Byte;
+typedef fmi2Status (*GetFMUstate)(fmi2Component, fmi2FMUstate *);
+typedef fmi2Status (*SetFMUstate)(fmi2Component, fmi2FMUstate);
+typedef fmi2Status (*FreeFMUstate)(fmi2Component, fmi2FMUstate *);
+typedef fmi2Status (*SerializedFMUstateSize)(fmi2Component, fmi2FMUstate, size_t *);
+typedef fmi2Status (*SerializeFMUstate)(fmi2Component, fmi2FMUstate, fmi2Byte *, size_t);
+typedef fmi2Status (*DeSerializeFMUstate)(fmi2Component, const fmi2Byte *, size_t, fmi2FMUstate *);
 typedef const char *(*GetString)(void);
 
 /* ---- the FMU ---- */
@@ -90,6 +98,12 @@ typedef struct {
     SetStates set_states;
     GetVector get_states, get_derivatives, get_event_indicators;
     GetString get_version, get_types_platform;
+    GetFMUstate get_state;
+    SetFMUstate set_state;
+    FreeFMUstate free_state;
+    SerializedFMUstateSize state_size;
+    SerializeFMUstate serialize_state;
+    DeSerializeFMUstate deserialize_state;
 } Fmu;
 
 static void *need(Library lib, const char *name) {
@@ -125,6 +139,12 @@ static void load_fmu(const char *path, Fmu *fmu) {
     LOAD(get_event_indicators, GetVector, "fmi2GetEventIndicators");
     LOAD(get_version, GetString, "fmi2GetVersion");
     LOAD(get_types_platform, GetString, "fmi2GetTypesPlatform");
+    LOAD(get_state, GetFMUstate, "fmi2GetFMUstate");
+    LOAD(set_state, SetFMUstate, "fmi2SetFMUstate");
+    LOAD(free_state, FreeFMUstate, "fmi2FreeFMUstate");
+    LOAD(state_size, SerializedFMUstateSize, "fmi2SerializedFMUstateSize");
+    LOAD(serialize_state, SerializeFMUstate, "fmi2SerializeFMUstate");
+    LOAD(deserialize_state, DeSerializeFMUstate, "fmi2DeSerializeFMUstate");
 }
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category,
@@ -173,6 +193,63 @@ static void set_params(const Fmu *fmu, fmi2Component c, const Plan *p) {
 /* The communication points exactly as fmpy computes them: 0.0 + k*h. */
 static double t_at(const Plan *p, long k) { return 0.0 + (double)k * p->step; }
 
+/* One communication step of a CS run, from point k: the inputs at k, fmi2DoStep. */
+static void cs_step(const Fmu *fmu, fmi2Component c, const Plan *p, long k) {
+    double t = t_at(p, k);
+    check(fmu->set_real(c, p->in_vr, 3, &p->u[3 * k]), "fmi2SetReal (inputs)");
+    check(fmu->do_step(c, t, t_at(p, k + 1) - t, fmi2True), "fmi2DoStep");
+}
+
+/* The outputs (reals, then integers as doubles) into `row`. */
+static void get_outputs(const Fmu *fmu, fmi2Component c, const Plan *p, double *row) {
+    fmi2Integer n[MAX_OUT];
+    size_t i;
+    check(fmu->get_real(c, p->real_vr, p->nreal, row), "fmi2GetReal");
+    check(fmu->get_integer(c, p->int_vr, p->nint, n), "fmi2GetInteger");
+    for (i = 0; i < p->nint; i++) row[p->nreal + i] = (double)n[i];
+}
+
+/* The FMU state on this platform, at communication point k0 of a CS run: the state is saved and
+ * serialized, up to ROLLBACK_STEPS steps are taken, the bytes are deserialized and the state set,
+ * and the same steps are taken again: every output must have the bits of the first pass. Then
+ * the state is set once more from the same bytes, so the run goes on from k0 as if nothing had
+ * happened (the CSV is the plain run's). */
+#define ROLLBACK_STEPS 5
+static void rollback_check(const Fmu *fmu, fmi2Component c, const Plan *p, long k0) {
+    static double first[ROLLBACK_STEPS][2 * MAX_OUT];
+    double again[2 * MAX_OUT];
+    fmi2FMUstate st = NULL;
+    size_t size = 0, width = (p->nreal + p->nint) * sizeof(double);
+    fmi2Byte *bytes;
+    long k, n = p->steps - k0 < ROLLBACK_STEPS ? p->steps - k0 : ROLLBACK_STEPS;
+    int pass;
+    current_call = "saving the FMU state";
+    check(fmu->get_state(c, &st), "fmi2GetFMUstate");
+    check(fmu->state_size(c, st, &size), "fmi2SerializedFMUstateSize");
+    bytes = (fmi2Byte *)malloc(size ? size : 1);
+    if (!bytes) die(2, "out of memory (%lu bytes of FMU state)", (unsigned long)size);
+    check(fmu->serialize_state(c, st, bytes, size), "fmi2SerializeFMUstate");
+    check(fmu->free_state(c, &st), "fmi2FreeFMUstate");
+    if (st != NULL) die(1, "fmi2FreeFMUstate left the state pointer non-NULL");
+    for (pass = 0; pass < 3; pass++) {
+        if (pass > 0) {
+            current_call = "restoring the FMU state";
+            check(fmu->deserialize_state(c, bytes, size, &st), "fmi2DeSerializeFMUstate");
+            check(fmu->set_state(c, st), "fmi2SetFMUstate");
+            check(fmu->free_state(c, &st), "fmi2FreeFMUstate");
+        }
+        if (pass == 2) break;
+        current_call = "stepping after the FMU state was saved";
+        for (k = k0; k < k0 + n; k++) {
+            cs_step(fmu, c, p, k);
+            get_outputs(fmu, c, p, pass == 0 ? first[k - k0] : again);
+            if (pass == 1 && memcmp(again, first[k - k0], width) != 0)
+                die(1, "after fmi2SetFMUstate the outputs at t = %.17g differ from the first pass", t_at(p, k + 1));
+        }
+    }
+    free(bytes);
+}
+
 static void run_cs(const Fmu *fmu, fmi2Component c, const Plan *p, FILE *out) {
     long k;
     double t_stop = t_at(p, p->steps);
@@ -183,11 +260,10 @@ static void run_cs(const Fmu *fmu, fmi2Component c, const Plan *p, FILE *out) {
     check(fmu->set_real(c, p->in_vr, 3, &p->u[0]), "fmi2SetReal (inputs)");
     check(fmu->exit_init(c), "fmi2ExitInitializationMode");
     write_row(out, fmu, c, p, 0.0);
-    current_call = "stepping";
     for (k = 0; k < p->steps; k++) {
-        double t = t_at(p, k);
-        check(fmu->set_real(c, p->in_vr, 3, &p->u[3 * k]), "fmi2SetReal (inputs)");
-        check(fmu->do_step(c, t, t_at(p, k + 1) - t, fmi2True), "fmi2DoStep");
+        if (k == p->steps / 2) rollback_check(fmu, c, p, k);
+        current_call = "stepping";
+        cs_step(fmu, c, p, k);
         write_row(out, fmu, c, p, t_at(p, k + 1));
     }
     check(fmu->terminate(c), "fmi2Terminate");

@@ -62,6 +62,12 @@ typedef struct {
     fmi3GetEventIndicatorsTYPE *get_event_indicators;
     fmi3GetNumberOfContinuousStatesTYPE *get_number_of_states;
     fmi3GetNumberOfEventIndicatorsTYPE *get_number_of_event_indicators;
+    fmi3GetFMUStateTYPE *get_state;
+    fmi3SetFMUStateTYPE *set_state;
+    fmi3FreeFMUStateTYPE *free_state;
+    fmi3SerializedFMUStateSizeTYPE *state_size;
+    fmi3SerializeFMUStateTYPE *serialize_state;
+    fmi3DeserializeFMUStateTYPE *deserialize_state;
 } Fmu;
 
 static void *need(Library lib, const char *name) {
@@ -101,6 +107,12 @@ static void load_fmu(const char *path, Fmu *fmu) {
     LOAD(get_event_indicators, fmi3GetEventIndicators);
     LOAD(get_number_of_states, fmi3GetNumberOfContinuousStates);
     LOAD(get_number_of_event_indicators, fmi3GetNumberOfEventIndicators);
+    LOAD(get_state, fmi3GetFMUState);
+    LOAD(set_state, fmi3SetFMUState);
+    LOAD(free_state, fmi3FreeFMUState);
+    LOAD(state_size, fmi3SerializedFMUStateSize);
+    LOAD(serialize_state, fmi3SerializeFMUState);
+    LOAD(deserialize_state, fmi3DeserializeFMUState);
 }
 
 static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category, fmi3String message) {
@@ -175,6 +187,83 @@ static void update_discrete_states(const Fmu *fmu, fmi3Instance c) {
 }
 
 /*
+ * One communication step of a CS run, from point k: the inputs at k, then fmi3DoStep. With event
+ * mode (events = 1) fmi3DoStep may return early at an event inside the step; the event is
+ * handled in Event Mode and the step goes on from lastSuccessfulTime to the same communication
+ * point. The early returns it took.
+ */
+static long cs_step(const Fmu *fmu, fmi3Instance c, const Plan *p, long k, int events) {
+    double t = t_at(p, k), t1 = t_at(p, k + 1);
+    long n = 0;
+    set_inputs(fmu, c, p, k);
+    for (;;) {
+        fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
+        fmi3Float64 last = t;
+        check(fmu->do_step(c, t, t1 - t, fmi3True, &event, &terminate, &early, &last), "fmi3DoStep");
+        if (terminate) die(1, "the FMU asked to terminate the simulation at %.17g", last);
+        if (!events && (event || early)) die(1, "fmi3DoStep without event mode returned an event or early");
+        if (event) {
+            check(fmu->enter_event_mode(c), "fmi3EnterEventMode");
+            update_discrete_states(fmu, c);
+            check(fmu->enter_step_mode(c), "fmi3EnterStepMode");
+        }
+        if (!early) return n;
+        if (!(last > t && last < t1)) die(1, "early return at %.17g outside the step (%.17g, %.17g)", last, t, t1);
+        if (++n > 1000) die(1, "more than 1000 early returns in the step from %.17g", t_at(p, k));
+        t = last;
+    }
+}
+
+/* The outputs (Float64, then Int32 as doubles) into `row`. */
+static void get_outputs(const Fmu *fmu, fmi3Instance c, const Plan *p, double *row) {
+    fmi3Int32 n[MAX_OUT];
+    size_t i;
+    check(fmu->get_float64(c, p->real_vr, p->nreal, row, p->nreal), "fmi3GetFloat64");
+    check(fmu->get_int32(c, p->int_vr, p->nint, n, p->nint), "fmi3GetInt32");
+    for (i = 0; i < p->nint; i++) row[p->nreal + i] = (double)n[i];
+}
+
+/* The FMU state on this platform, at communication point k0 of a CS run (as in fmi2_master.c):
+ * saved and serialized, up to ROLLBACK_STEPS steps taken, deserialized and set, the same steps
+ * taken again with every output's bits as in the first pass, then set once more from the same
+ * bytes so that the run goes on from k0 (the CSV is the plain run's). */
+#define ROLLBACK_STEPS 5
+static void rollback_check(const Fmu *fmu, fmi3Instance c, const Plan *p, long k0, int events) {
+    static double first[ROLLBACK_STEPS][2 * MAX_OUT];
+    double again[2 * MAX_OUT];
+    fmi3FMUState st = NULL;
+    size_t size = 0, width = (p->nreal + p->nint) * sizeof(double);
+    fmi3Byte *bytes;
+    long k, n = p->steps - k0 < ROLLBACK_STEPS ? p->steps - k0 : ROLLBACK_STEPS;
+    int pass;
+    current_call = "saving the FMU state";
+    check(fmu->get_state(c, &st), "fmi3GetFMUState");
+    check(fmu->state_size(c, st, &size), "fmi3SerializedFMUStateSize");
+    bytes = (fmi3Byte *)malloc(size ? size : 1);
+    if (!bytes) die(2, "out of memory (%lu bytes of FMU state)", (unsigned long)size);
+    check(fmu->serialize_state(c, st, bytes, size), "fmi3SerializeFMUState");
+    check(fmu->free_state(c, &st), "fmi3FreeFMUState");
+    if (st != NULL) die(1, "fmi3FreeFMUState left the state pointer non-NULL");
+    for (pass = 0; pass < 3; pass++) {
+        if (pass > 0) {
+            current_call = "restoring the FMU state";
+            check(fmu->deserialize_state(c, bytes, size, &st), "fmi3DeserializeFMUState");
+            check(fmu->set_state(c, st), "fmi3SetFMUState");
+            check(fmu->free_state(c, &st), "fmi3FreeFMUState");
+        }
+        if (pass == 2) break;
+        current_call = "stepping after the FMU state was saved";
+        for (k = k0; k < k0 + n; k++) {
+            cs_step(fmu, c, p, k, events);
+            get_outputs(fmu, c, p, pass == 0 ? first[k - k0] : again);
+            if (pass == 1 && memcmp(again, first[k - k0], width) != 0)
+                die(1, "after fmi3SetFMUState the outputs at t = %.17g differ from the first pass", t_at(p, k + 1));
+        }
+    }
+    free(bytes);
+}
+
+/*
  * Co-Simulation. Without event mode: one fmi3DoStep per communication step. With it
  * (events = 1): fmi3DoStep may return early at an event inside the step; the event is handled
  * in Event Mode and the step goes on from lastSuccessfulTime to the same communication point.
@@ -188,30 +277,11 @@ static long run_cs(const Fmu *fmu, fmi3Instance c, const Plan *p, FILE *out, int
         check(fmu->enter_step_mode(c), "fmi3EnterStepMode");
     }
     write_row(out, fmu, c, p, 0.0);
-    current_call = "stepping";
     for (k = 0; k < p->steps; k++) {
-        double t = t_at(p, k), t1 = t_at(p, k + 1);
-        int n = 0;
-        set_inputs(fmu, c, p, k);
-        for (;;) {
-            fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
-            fmi3Float64 last = t;
-            check(fmu->do_step(c, t, t1 - t, fmi3True, &event, &terminate, &early, &last), "fmi3DoStep");
-            if (terminate) die(1, "the FMU asked to terminate the simulation at %.17g", last);
-            if (!events && (event || early)) die(1, "fmi3DoStep without event mode returned an event or early");
-            if (event) {
-                check(fmu->enter_event_mode(c), "fmi3EnterEventMode");
-                update_discrete_states(fmu, c);
-                check(fmu->enter_step_mode(c), "fmi3EnterStepMode");
-            }
-            if (!early) break;
-            if (!(last > t && last < t1))
-                die(1, "early return at %.17g outside the step (%.17g, %.17g)", last, t, t1);
-            early_returns++;
-            if (++n > 1000) die(1, "more than 1000 early returns in the step from %.17g", t_at(p, k));
-            t = last;
-        }
-        write_row(out, fmu, c, p, t1);
+        if (k == p->steps / 2) rollback_check(fmu, c, p, k, events);
+        current_call = "stepping";
+        early_returns += cs_step(fmu, c, p, k, events);
+        write_row(out, fmu, c, p, t_at(p, k + 1));
     }
     check(fmu->terminate(c), "fmi3Terminate");
     return early_returns;
