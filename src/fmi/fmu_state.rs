@@ -7,8 +7,13 @@ use crate::model::params::{within, ParamError, Rule};
 use crate::model::{Actuator, Inputs, Num, Snapshot};
 use crate::variables::{VarType, PARAMETERS};
 
+use std::ffi::c_void;
+
+use super::boundary::{slice_mut, write_out, OK};
 use super::error::{FmiError, FmiResult};
 use super::instance::{Instance, LayerState};
+use super::logger::LogCat;
+use super::serialize;
 use super::state::{Phase, Status};
 
 /// Marks a live FMU state object.
@@ -170,8 +175,6 @@ impl Instance {
 // fmi3FMUState are both `void*`, fmi2Byte (char) and fmi3Byte (uint8_t) both one byte. `arg` is
 // the version's name of the state argument ("FMUstate", "FMUState"), for the messages.
 
-use std::ffi::c_void;
-
 /// fmi2GetFMUstate, fmi3GetFMUState: the instance's state into `*out` (a new state, or the live
 /// one there).
 ///
@@ -197,7 +200,7 @@ pub unsafe fn set_from(i: &mut Instance, p: *mut c_void, arg: &'static str) -> F
     let st = *unsafe { saved_state(p, arg) }?;
     i.restore(&st)?;
     let msg = format!("restored, t = {} s, state {}", i.time(), i.s.phase.name_in(i.version));
-    i.say(super::boundary::OK, super::logger::LogCat::All, &msg);
+    i.say(OK, LogCat::All, &msg);
     Ok(Status::Ok)
 }
 
@@ -232,7 +235,7 @@ pub unsafe fn serialized_size(p: *mut c_void, size: *mut usize, arg: &'static st
     // SAFETY: the contract above.
     let s = unsafe { saved_state(p, arg) }?;
     // SAFETY: the contract above; write_out checks NULL.
-    unsafe { super::boundary::write_out(size, super::serialize::serialize(s).len(), "size") }?;
+    unsafe { write_out(size, serialize::serialize(s).len(), "size") }?;
     Ok(Status::Ok)
 }
 
@@ -244,12 +247,12 @@ pub unsafe fn serialized_size(p: *mut c_void, size: *mut usize, arg: &'static st
 pub unsafe fn serialize_into(p: *mut c_void, out: *mut u8, size: usize, arg: &'static str) -> FmiResult<Status> {
     // SAFETY: the contract above.
     let s = unsafe { saved_state(p, arg) }?;
-    let bytes = super::serialize::serialize(s);
+    let bytes = serialize::serialize(s);
     if size < bytes.len() {
         return Err(FmiError::BufferTooSmall { size, needed: bytes.len() });
     }
     // SAFETY: out has size >= bytes.len() writable bytes (the contract above); slice_mut checks NULL.
-    let out = unsafe { super::boundary::slice_mut(out, bytes.len(), "serializedState") }?;
+    let out = unsafe { slice_mut(out, bytes.len(), "serializedState") }?;
     out.copy_from_slice(&bytes);
     Ok(Status::Ok)
 }
@@ -273,7 +276,7 @@ pub unsafe fn deserialize_into(
         return Err(FmiError::NullPointer { arg: "serializedState" });
     }
     // SAFETY: bytes is non-null with size readable bytes (the contract above).
-    let st = super::serialize::deserialize(unsafe { std::slice::from_raw_parts(bytes, size) })?;
+    let st = serialize::deserialize(unsafe { std::slice::from_raw_parts(bytes, size) })?;
     // SAFETY: out is non-null and as for get_into (the contract above).
     unsafe { store_state(out, st) };
     Ok(Status::Ok)

@@ -545,7 +545,7 @@ pub fn jacobian_with(
 }
 
 /// [`jacobian_with`] with d(F_e + F_s)/dv of the pressure differential dp given by `dfdv`
-/// (called only while sliding); `sliding`: the mode is known not to be 0.
+/// (called only while sliding); `known_sliding`: the mode is known not to be 0.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn jacobian_given(
